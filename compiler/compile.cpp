@@ -167,6 +167,10 @@ struct GarmentState {
   std::vector<Vec3> nominal;  // where the compiler expects each node now
   std::vector<std::vector<int>> neighbours;
   bool placed_explicitly = false;
+  // Placed round a ring: the pattern u of the band's middle. The band runs
+  // anticlockwise (seen from above) with growing u, so an end beyond it
+  // winds on anticlockwise and an end before it clockwise.
+  std::optional<double> band_u_mid;
   Span decl_span;
 };
 
@@ -275,7 +279,9 @@ class Compiler {
   // The hold a `place` sets up, per garment: index into tracks_, and whether
   // it lets go once the first action has the garment in hand (a flat start)
   // or stays like a waistband (a start round a ring).
-  std::map<std::string, std::pair<size_t, bool>> place_holds_;
+  // Per garment, the tracks of its starting position that let go when the
+  // first action takes the garment in hand.
+  std::map<std::string, std::vector<size_t>> first_action_holds_;
   double clock_ = 0;
   bool any_action_ = false;
   std::set<std::string> used_overrides_;
@@ -935,7 +941,41 @@ Value Compiler::eval_call(const ast::Call& c, Span span, const SourceFile& f) {
     }
     return v;
   }
-  std::vector<std::string> known{"fabric"};
+  if (name == "min" || name == "max") {
+    // `min(1.1 m, body.waist_height - 10 cm)`: quantities of one kind.
+    if (c.args.size() < 2) {
+      diags_.error(&f, span, "D0207", fmt::format("`{}` needs two or more quantities", name))
+          .help(fmt::format("e.g. `{}(1.1 m, body.waist_height - 10 cm)`", name));
+      return Value{};
+    }
+    Value best;
+    for (const auto& arg : c.args) {
+      if (arg.name) {
+        diags_.error(&f, arg.span, "D0207", fmt::format("`{}` takes its quantities without names", name));
+        return Value{};
+      }
+      Value v = eval(*arg.value, f);
+      if (!v.ok()) return Value{};
+      if (v.kind != Value::Kind::Quantity) {
+        diags_.error(&f, arg.span, "D0208", fmt::format("`{}` compares quantities, found {}", name, describe_value(v)));
+        return Value{};
+      }
+      if (best.ok() && !(best.quantity.dim == v.quantity.dim)) {
+        diags_.error(&f, arg.span, "D0301",
+                     fmt::format("`{}` cannot compare {} with {}", name, describe_value(best), describe_value(v)))
+            .help("every quantity given to `min` or `max` must be of the same kind");
+        return Value{};
+      }
+      if (!best.ok() || (name == "min" ? v.quantity.si < best.quantity.si : v.quantity.si > best.quantity.si)) {
+        std::string unit = best.ok() ? best.quantity.unit : v.quantity.unit;
+        best = v;
+        if (!unit.empty()) best.quantity.unit = unit;
+      }
+    }
+    best.span = span;
+    return best;
+  }
+  std::vector<std::string> known{"fabric", "min", "max"};
   for (const auto& p : pattern_constructors()) known.push_back(p.name);
   auto& d = diags_.error(&f, c.callee.parts[0].span, "D0211", fmt::format("unknown function `{}`", name));
   if (auto s = did_you_mean(name, known); !s.empty()) d.help(s);
@@ -1465,14 +1505,17 @@ void Compiler::end_holds(const std::vector<int>& nodes, const std::string& gname
 sched::Track& Compiler::add_track(sched::Track t, const SourceFile& f, Span span) {
   t.source = ref(f, span);
   end_holds(t.nodes, t.garment, t.start, f, span, true);
-  if (auto it = place_holds_.find(t.garment); it != place_holds_.end() && it->second.second && t.verb != "place") {
-    // A flat start is held until the first action takes the garment in hand.
-    auto& hold = tracks_[it->second.first].track;
+  if (auto it = first_action_holds_.find(t.garment); it != first_action_holds_.end() && t.verb != "place") {
+    // A flat start, and the free ends of a start round a ring, are held
+    // until the first action takes the garment in hand.
+    for (size_t idx : it->second) {
+    auto& hold = tracks_[idx].track;
     if (std::isinf(hold.release)) {
       // Let go as the first action takes the garment in hand: holding the
       // rest still while the hands pull would only stretch the cloth.
       hold.release = t.start;
       hold.release_fade = 0.3;
+    }
     }
   }
   tracks_.push_back({std::move(t), &f, span});
@@ -1576,12 +1619,13 @@ void Compiler::place(const ast::Action& a, const Selection& subject, const Sourc
   }
   std::vector<Vec3> pos(n);
   std::optional<Landmark> placed_ring;
+  std::vector<int> free_end_top;  // round a ring: the free ends' top-edge nodes
   if (auto* c = clause(a, "around"); c && c->value) {
     std::string ring_name;
     auto ring = expect_landmark(*c->value, f, &ring_name, Landmark::Kind::Ring);
     if (!ring) return;
     placed_ring = ring;
-    double flare = 12 * std::numbers::pi / 180;
+    double flare = 4 * std::numbers::pi / 180;  // enough to clear the hips and a slight leg spread
     if (auto* fc = clause(a, "flare"); fc && fc->value) {
       if (auto q = expect_quantity(eval(*fc->value, f), Dimension::angle(), "`flare`", f)) flare = *q;
     }
@@ -1625,31 +1669,47 @@ void Compiler::place(const ast::Action& a, const Selection& subject, const Sourc
       return Vec3(ring->ring_center.x() - (rx + grow) * std::sin(th), ring->ring_center.y(),
                   ring->ring_center.z() - (rz + grow) * std::cos(th));
     };
-    double scale = cum.back() / band;
+    // Each row of the cloth lies on the ellipse grown by the flare at its
+    // drop, and keeps its length: lower rows cover less of the (larger)
+    // ellipse, so the band is not stretched; the rest of each row goes on
+    // as a free end from where its part of the band stops.
+    const double scale = cum.back() / band;
+    const double s_mid = cum.back() / 2, u_mid = u0 + band / 2;
+    g->band_u_mid = u_mid;
     for (size_t i = 0; i < n; ++i) {
       Vec2 uv = pat.node_uv(i);
       double v = uv.y() - lo.y();
       double drop = v * std::cos(flare), grow = v * std::sin(flare);
-      double s = (uv.x() - u0) * scale;
+      const double ratio = (rx + rz) / (rx + rz + 2 * grow);  // row perimeter against the top's, near enough
+      const double half = cum.back() / 2 * ratio;              // half the row's band, in top-row arc length
+      double s = s_mid + (uv.x() - u_mid) * scale * ratio;
       Vec3 p;
-      if (s < 0 || s > cum.back()) {
-        // A free end: straight out from the band's end along its tangent, forward.
+      if (s < s_mid - half || s > s_mid + half) {
+        // A free end: out from the band's end along its tangent, turned
+        // forward so the ends stand out in front (the paper's Figure 6).
+        // Every row leaves in the top row's direction, so the end stays flat.
         Vec3 tan;
-        double se = s < 0 ? 0 : cum.back();
-        Vec3 e = ellipse_at(se, grow, &tan);
-        double out = s < 0 ? -s / scale : (s - cum.back()) / scale;
-        Vec3 dir = s < 0 ? Vec3(-tan) : tan;
+        const bool before = s < s_mid - half;
+        ellipse_at(before ? 0.0 : cum.back(), 0.0, &tan);
+        Vec3 e = ellipse_at(before ? s_mid - half : s_mid + half, grow, nullptr);
+        double out = std::abs(uv.x() - u_mid) - band / 2;
+        Vec3 dir = before ? Vec3(-tan) : tan;
         dir.y() = 0;
         dir = dir.normalized();
-        // Bend the free ends forward so they hang in front, not sideways.
-        Vec3 fwd(0, 0, 1);
-        Vec3 d2 = (dir * 0.3 + fwd * 0.7).normalized();
-        p = e + d2 * out;
+        Vec3 d2 = (dir * 0.3 + Vec3(0, 0, 1) * 0.7).normalized();
+        p = e + d2 * std::max(0.0, out);
+        if (v <= 1e-9) free_end_top.push_back(static_cast<int>(i));
       } else {
         p = ellipse_at(s, grow, nullptr);
       }
       p.y() -= drop;
       pos[i] = p;
+    }
+    if (ring->ring_center.y() - (hi.y() - lo.y()) < 0.02) {
+      diags_.warning(&f, a.span, "D0507",
+                     fmt::format("`{}` is {:.2f} m deep but the {} is only {:.2f} m above the ground: the cloth will pile on the floor",
+                                 g->name, hi.y() - lo.y(), ring_name, ring->ring_center.y()))
+          .help(fmt::format("make the garment shallower, e.g. `min(1.1 m, body.{}_height - 10 cm)`", ring_name));
     }
     g->setup.placement = fmt::format("around {}", ring_name);
   } else if (auto* c2 = clause(a, "at"); c2 && c2->value) {
@@ -1733,7 +1793,21 @@ void Compiler::place(const ast::Action& a, const Selection& subject, const Sourc
     t.from_current = true;
     t.keep_shape = true;
     add_track(t, f, a.span);
-    place_holds_[g->name] = {tracks_.size() - 1, !ring};
+    if (!ring) first_action_holds_[g->name].push_back(tracks_.size() - 1);
+  }
+  if (!free_end_top.empty()) {
+    // The dresser holds the free ends out, poised, until the draping begins.
+    sched::Track t;
+    t.garment = g->name;
+    t.nodes = free_end_top;
+    t.kind = sched::TrackKind::Drive;
+    t.verb = "place";
+    t.start = 0;
+    t.end = 0;
+    t.from_current = true;
+    t.keep_shape = true;
+    add_track(t, f, a.span);
+    first_action_holds_[g->name].push_back(tracks_.size() - 1);
   }
 }
 
@@ -1954,7 +2028,13 @@ ActionResult Compiler::action(const ast::Action& a, ActionContext ctx) {
         res.ok = false;
         return res;
       }
+      // By default an end winds on the way its band already goes round.
       bool anticlockwise = true;
+      if (GarmentState* gs = garment(subject->garment); gs && gs->band_u_mid) {
+        double u = 0;
+        for (int nd : subject->nodes) u += gs->pattern->node_uv(static_cast<size_t>(nd)).x();
+        anticlockwise = u / static_cast<double>(subject->nodes.size()) > *gs->band_u_mid;
+      }
       if (const ast::Clause* d = clause(a, "direction"); d && d->value) {
         Value v = eval(*d->value, f);
         if (v.kind == Value::Kind::Word && (v.text == "clockwise" || v.text == "counterclockwise" || v.text == "anticlockwise")) {

@@ -1,3 +1,5 @@
+#include <cstdio>
+#include <cstdlib>
 #include "runtime/player/player.h"
 
 #include <algorithm>
@@ -166,6 +168,8 @@ bool Play(const sched::Schedule& schedule, const Collider& body, PatternSource& 
   record(0);
   std::vector<Eigen::Vector3d> a, b;
   auto last_progress = Clock::now();
+  // DRAPE_TRACE=1 prints the solver's state after every frame (for profiling).
+  const bool trace = std::getenv("DRAPE_TRACE") != nullptr;
   for (int k = 0; k < frames; ++k) {
     if (options.cancel && options.cancel->load()) {
       r.cancelled = true;
@@ -230,6 +234,12 @@ bool Play(const sched::Schedule& schedule, const Collider& body, PatternSource& 
       }
     }
     solver.step(t1 - t0);
+    if (trace) {
+      const SolverStats& st = solver.stats();
+      std::fprintf(stderr, "trace t=%.3f wall=%.2f substeps=%d builds=%lld pairs=%d active=%d strain=%.3f\n", t1,
+                   std::chrono::duration<double>(Clock::now() - wall_start).count(), st.last_substeps,
+                   st.collision_builds, st.self_contact_pairs, st.active_self_contacts, st.max_strain_before_limit);
+    }
     record(t1);
     r.simulated_seconds = t1;
     if (options.progress && (Clock::now() - last_progress > std::chrono::milliseconds(250) || k + 1 == frames)) {

@@ -300,6 +300,7 @@ void ClothSolver::Impl::substep(double h, double frac_end, bool last) {
 
   // Predict: gravity, air damping and drag on free vertices. The drag is
   // integrated implicitly (v_n ← v_n / (1 + c |v_n| h)) so it never reverses.
+  const double v_cap = substep_displacement() / h;
   const double drag = opt.air_drag > 0.0 ? 0.5 * 1.2 * opt.air_drag / std::max(mat.density, 1e-6) : 0.0;
   pool.parallel_for(nv, [&](int b, int e) {
     for (int i = b; i < e; ++i) {
@@ -308,6 +309,10 @@ void ClothSolver::Impl::substep(double h, double frac_end, bool last) {
       Vec3& vi = v[static_cast<size_t>(i)];
       vi.y() += g * h;
       vi *= air;
+      // No vertex moves more than the allowed displacement in one substep:
+      // when the substep count is at its cap this bleeds energy rather
+      // than let contacts tunnel and the cloth blow up.
+      if (const double sq = vi.squaredNorm(); sq > v_cap * v_cap) vi *= v_cap / std::sqrt(sq);
       if (drag > 0.0) {
         const Vec3& n = normal[static_cast<size_t>(i)];
         const double vn = vi.dot(n);

@@ -1,0 +1,117 @@
+// The starting position round a ring (the Indian paper's canonical start),
+// the direction a wrap takes by default, and `min`/`max` in expressions.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <sstream>
+
+#include "compiler/compile.h"
+#include "compiler/paths.h"
+#include "lang/parse.h"
+#include "tests/compiler/toy.h"
+
+namespace drape {
+namespace {
+
+struct Compiled {
+  std::optional<sched::Schedule> schedule;
+  std::string diagnostics;
+};
+
+Compiled compile_text(const std::string& text) {
+  SourceFile src("test.drape", text);
+  Diagnostics diags;
+  ast::File tree = lang::Parse(src, diags);
+  testing::ToyBodies bodies;
+  testing::ToyPatterns patterns;
+  Compiled out;
+  if (!diags.has_errors()) out.schedule = compiler::Compile(tree, src, bodies, patterns, {}, diags);
+  std::ostringstream ds;
+  diags.render(ds);
+  out.diagnostics = ds.str();
+  return out;
+}
+
+// Largest stretch of a grid edge of the W x H toy pattern (nodes every
+// `step`) in the garment's starting position.
+double worst_start_stretch(const sched::Garment& g, double w, double h, double step) {
+  const int nu = static_cast<int>(std::lround(w / step)) + 1, nv = static_cast<int>(std::lround(h / step)) + 1;
+  const double du = w / (nu - 1), dv = h / (nv - 1);
+  const auto& p = g.initial_positions;
+  double worst = 0;
+  for (int j = 0; j < nv; ++j)
+    for (int i = 0; i < nu; ++i) {
+      const size_t k = static_cast<size_t>(j * nu + i);
+      if (i + 1 < nu) worst = std::max(worst, (p[k + 1] - p[k]).norm() / du - 1);
+      if (j + 1 < nv) worst = std::max(worst, (p[k + static_cast<size_t>(nu)] - p[k]).norm() / dv - 1);
+    }
+  return worst;
+}
+
+TEST(Placement, AroundTheWaistTheClothStartsUnstretched) {
+  // The band flares out like a cone; each row keeps its length, so the hem
+  // is not stretched round the wider cone and the free end stays flat.
+  auto c = compile_text(
+      "garment sari = rectangle(3 m, 0.8 m)\n"
+      "place sari around waist leaving sari.end.left free\n"
+      "settle 1 s\n");
+  ASSERT_TRUE(c.schedule) << c.diagnostics;
+  EXPECT_LT(worst_start_stretch(c.schedule->garments.front(), 3.0, 0.8, 0.1), 0.05);
+  // The free end is held out in front until the first action, the band's top for good.
+  int holds = 0;
+  for (const auto& t : c.schedule->tracks) holds += t.verb == "place";
+  EXPECT_EQ(holds, 2);
+}
+
+TEST(Placement, AClothDeeperThanTheWaistIsHighWarnsOfThePile) {
+  auto c = compile_text(
+      "garment sari = rectangle(3 m, 1.2 m)\n"
+      "place sari around waist\n"
+      "settle 1 s\n");
+  ASSERT_TRUE(c.schedule) << c.diagnostics;
+  EXPECT_NE(c.diagnostics.find("test.drape:2:1: warning[D0507]: `sari` is 1.20 m deep but the waist is only 1.00 m "
+                               "above the ground"),
+            std::string::npos)
+      << c.diagnostics;
+}
+
+TEST(Placement, AWrapGoesRoundTheWayItsBandAlreadyRuns) {
+  // The band runs anticlockwise (seen from above) from the left end to the
+  // right: the left end winds on clockwise, the right end anticlockwise.
+  for (const auto& [end, sign] : {std::pair<std::string, double>{"left", -1}, {"right", +1}}) {
+    auto c = compile_text("garment sari = rectangle(3 m, 0.8 m)\n"
+                          "place sari around waist leaving sari.end." + end + " free\n"
+                          "wrap sari.end." + end + " around waist turns 1\n");
+    ASSERT_TRUE(c.schedule) << c.diagnostics;
+    const sched::Track* wrap = nullptr;
+    for (const auto& t : c.schedule->tracks)
+      if (t.verb == "wrap") wrap = &t;
+    ASSERT_NE(wrap, nullptr);
+    const double turns = compiler::paths::winding_turns(wrap->waypoints, Vec3(0, 1.0, 0));
+    EXPECT_NEAR(turns, sign, 0.1) << end;
+  }
+}
+
+TEST(Expressions, MinAndMaxPickAQuantityOfOneKind) {
+  auto c = compile_text(
+      "param breadth = min(1.1 m, body.height - 80 cm, 95 cm)\n"
+      "param length = max(2 m, 250 cm)\n"
+      "garment cloth = rectangle(length, breadth)\n"
+      "place cloth around waist\n"
+      "settle 1 s\n");
+  ASSERT_TRUE(c.schedule) << c.diagnostics;
+  EXPECT_NEAR(c.schedule->garments.front().pattern.args.at("height"), 1.71 - 0.80, 1e-9);
+  EXPECT_NEAR(c.schedule->garments.front().pattern.args.at("width"), 2.5, 1e-9);
+
+  auto bad = compile_text("param breadth = min(1 m, 2 s)\n");
+  EXPECT_FALSE(bad.schedule);
+  EXPECT_NE(bad.diagnostics.find("test.drape:1:26: error[D0301]: `min` cannot compare a length (`1 m`) with a time (`2 s`)"),
+            std::string::npos)
+      << bad.diagnostics;
+  auto one = compile_text("param breadth = max(1 m)\n");
+  EXPECT_NE(one.diagnostics.find("error[D0207]: `max` needs two or more quantities"), std::string::npos)
+      << one.diagnostics;
+}
+
+}  // namespace
+}  // namespace drape
