@@ -17,6 +17,12 @@ inline std::uint32_t cell_hash(int ix, int iy, int iz) {
   return (ux * 73856093u) ^ (uy * 19349663u) ^ (uz * 83492791u);
 }
 
+// Cells a single box may cover (a 16 x 16 x 16 block), and the candidate
+// triangles kept per vertex (the nearest): both bound the search's cost
+// when the cloth is crumpled into a pile or something has gone wrong.
+constexpr double kMaxCellsPerBox = 4096.0;
+constexpr size_t kMaxPairsPerVertex = 48;
+
 inline int cell_of(double v, double inv_cell) { return static_cast<int>(std::floor(v * inv_cell)); }
 
 }  // namespace
@@ -76,11 +82,11 @@ void SelfCollision::build(const std::vector<Vec3>& x, const std::vector<Vec3>& x
   // (a runaway vertex) visits every bucket once, so memory stays bounded.
   auto for_cells = [&](const Box& bx, double grow, auto&& fn) {
     if (!bx.lo.allFinite() || !bx.hi.allFinite()) return;
+    // A box spanning more cells than a few triangles' worth belongs to a
+    // runaway vertex (or a torn cloth): it takes no part in self-contact
+    // this step, so one bad vertex cannot make the search quadratic.
     const double span = ((bx.hi - bx.lo).array() * inv_cell + 2.0).prod();
-    if (span > static_cast<double>(table)) {
-      for (std::uint32_t h = 0; h <= mask; ++h) fn(h);
-      return;
-    }
+    if (span > kMaxCellsPerBox) return;
     const int x0 = cell_of(bx.lo.x() - grow, inv_cell), x1 = cell_of(bx.hi.x() + grow, inv_cell);
     const int y0 = cell_of(bx.lo.y() - grow, inv_cell), y1 = cell_of(bx.hi.y() + grow, inv_cell);
     const int z0 = cell_of(bx.lo.z() - grow, inv_cell), z1 = cell_of(bx.hi.z() + grow, inv_cell);
@@ -109,6 +115,7 @@ void SelfCollision::build(const std::vector<Vec3>& x, const std::vector<Vec3>& x
           auto& out = per_thread_[static_cast<size_t>(c)];
           out.clear();
           std::vector<int> found;
+          std::vector<double> gaps;
           for (int p = vb; p < ve; ++p) {
             const Box& pb = vertex_box_[static_cast<size_t>(p)];
             Box qb{pb.lo.array() - thickness, pb.hi.array() + thickness};
@@ -127,6 +134,8 @@ void SelfCollision::build(const std::vector<Vec3>& x, const std::vector<Vec3>& x
             found.erase(std::unique(found.begin(), found.end()), found.end());
             const Vec3& xp = x[static_cast<size_t>(p)];
             const Vec3 move_p = x_end[static_cast<size_t>(p)] - xp;
+            const size_t first = out.size();
+            gaps.clear();
             for (int t : found) {
               const auto& tri = triangles[static_cast<size_t>(t)];
               const Vec3& a = x[static_cast<size_t>(tri[0])];
@@ -144,6 +153,20 @@ void SelfCollision::build(const std::vector<Vec3>& x, const std::vector<Vec3>& x
               if (gap > thickness + reach + 2.0 * pad) continue;
               const Vec3 n = (b - a).cross(c3 - a);
               out.push_back({p, t, (xp - a).dot(n) >= 0.0 ? 1.0 : -1.0});
+              gaps.push_back(gap);
+            }
+            if (out.size() - first > kMaxPairsPerVertex) {
+              // Keep the nearest (ties by triangle index: deterministic).
+              std::vector<size_t> order(out.size() - first);
+              for (size_t k = 0; k < order.size(); ++k) order[k] = k;
+              std::sort(order.begin(), order.end(), [&](size_t l, size_t r) {
+                return gaps[l] != gaps[r] ? gaps[l] < gaps[r] : out[first + l].triangle < out[first + r].triangle;
+              });
+              std::vector<VertexTriangleContact> kept;
+              for (size_t k = 0; k < kMaxPairsPerVertex; ++k) kept.push_back(out[first + order[k]]);
+              std::sort(kept.begin(), kept.end(), [](const auto& l, const auto& r) { return l.triangle < r.triangle; });
+              out.resize(first);
+              out.insert(out.end(), kept.begin(), kept.end());
             }
           }
         }
