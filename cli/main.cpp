@@ -122,7 +122,7 @@ int main(int argc, char** argv) {
   std::string run_script, run_out, run_png, run_report, run_obj, run_frames, run_quality = "normal";
   CommonScriptOptions run_opts;
   bool run_quiet = false, run_animate = false, run_no_png = false, run_no_self = false;
-  double run_fps = 0;
+  double run_fps = 0, run_until = 0;
   int run_threads = 0;
   run->add_option("script", run_script, "The .drape file, or a standard style's name (see `drape list`)")->required();
   run->add_option("-o,--output", run_out, "Where to write the glTF binary (default: next to the script, or ./NAME.glb for a standard style)");
@@ -133,6 +133,8 @@ int main(int argc, char** argv) {
   run->add_option("--frames", run_frames, "Write the cloth at each frame as OBJ files into this folder");
   run->add_option("--fps", run_fps, "Frames per second for --frames and --animate (default 24)");
   run->add_flag("--animate", run_animate, "Put the draping itself into the .glb as an animation");
+  run->add_option("--until", run_until, "Stop after this many simulated seconds, to see the drape half way (expectations are still checked)")
+      ->check(CLI::PositiveNumber);
   run->add_option("--quality", run_quality, "draft, normal or high: how finely time is stepped")
       ->check(CLI::IsMember({"draft", "normal", "high"}));
   run->add_option("--threads", run_threads, "Threads for the solver (default: all cores)");
@@ -237,6 +239,7 @@ int main(int argc, char** argv) {
                                          : runtime::Quality::Normal;
     if (po.quality == runtime::Quality::Draft) po.frame_dt = 1.0 / 40.0;
     po.record_fps = (run_animate || !run_frames.empty()) ? run_fps : 0;
+    po.until = run_until;
     po.cancel = &g_interrupted;
     bool tty = is_terminal() && !run_quiet;
     if (tty) {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <numbers>
 #include <set>
@@ -251,6 +252,8 @@ class Compiler {
   void together(const ast::Together& t, const SourceFile& f);
   void place(const ast::Action& a, const Selection& subject, const SourceFile& f);
   void expect(const ast::ExpectDecl& e, Span span, const SourceFile& f);
+  // Widens a one- or two-node subject to the cloth a hand grips round it.
+  void grip(const GarmentState& g, Selection* sel) const;
   std::optional<Selection> resolve_subject(const ast::Action& a, const ActionContext& ctx);
   const ast::Clause* clause(const ast::Action& a, std::string_view kw) const;
   bool check_clauses(const ast::Action& a, const SourceFile& f);
@@ -1522,6 +1525,26 @@ sched::Track& Compiler::add_track(sched::Track t, const SourceFile& f, Span span
   return tracks_.back().track;
 }
 
+void Compiler::grip(const GarmentState& g, Selection* sel) const {
+  // A hand holding a corner or a single node grips the cloth round it, not
+  // one point: one node pulling a whole cloth would stretch the edges at it
+  // far past what woven cloth allows.
+  constexpr double kGripRadius = 0.05;  // m, in the flat pattern: a fist
+  if (sel->nodes.empty() || sel->nodes.size() > 2) return;
+  std::vector<Vec2> held;
+  for (int nd : sel->nodes) held.push_back(g.pattern->node_uv(static_cast<size_t>(nd)));
+  std::vector<int> out;
+  for (size_t i = 0; i < g.pattern->node_count(); ++i) {
+    const Vec2 uv = g.pattern->node_uv(i);
+    for (const Vec2& h : held)
+      if ((uv - h).norm() <= kGripRadius) {
+        out.push_back(static_cast<int>(i));
+        break;
+      }
+  }
+  sel->nodes = std::move(out);
+}
+
 std::optional<Selection> Compiler::resolve_subject(const ast::Action& a, const ActionContext& ctx) {
   if (a.subject) return expect_selection(*a.subject, *ctx.file);
   if (ctx.chain_subject) return ctx.chain_subject;
@@ -1900,6 +1923,7 @@ ActionResult Compiler::action(const ast::Action& a, ActionContext ctx) {
     res.subject = subject;
     return res;
   }
+  if (a.verb != ast::Verb::Fold && a.verb != ast::Verb::Pleat) grip(*g, &*subject);
   any_action_ = true;
   double start = start_time(a, f, ctx.start);
   double clearance = 0.03;
@@ -2055,6 +2079,35 @@ ActionResult Compiler::action(const ast::Action& a, ActionContext ctx) {
         Vec3 nb;
         double d = body_->signed_distance(p, &nb);
         if (d < clearance) p += nb * (clearance - d);
+      }
+      // Winding takes cloth: as much as the path round the ring is long. If
+      // more than lies free between this end and where the cloth is held,
+      // the hands would have to stretch it.
+      {
+        double wound = 0;
+        for (size_t k = 1; k < t.waypoints.size(); ++k) wound += (t.waypoints[k] - t.waypoints[k - 1]).norm();
+        Vec2 uv_end = Vec2::Zero();
+        for (int nd : subject->nodes) uv_end += g->pattern->node_uv(static_cast<size_t>(nd));
+        uv_end /= static_cast<double>(subject->nodes.size());
+        std::vector<char> in_subject(g->pattern->node_count(), 0);
+        for (int nd : subject->nodes) in_subject[static_cast<size_t>(nd)] = 1;
+        double free_len = std::numeric_limits<double>::infinity();
+        const auto& lets_go = first_action_holds_[g->name];  // lets go as this action starts
+        for (size_t k = 0; k < tracks_.size(); ++k) {
+          const auto& pt = tracks_[k];
+          if (pt.track.garment != g->name || pt.track.release <= start) continue;
+          if (std::find(lets_go.begin(), lets_go.end(), k) != lets_go.end()) continue;
+          for (int nd : pt.track.nodes)
+            if (!in_subject[static_cast<size_t>(nd)])
+              free_len = std::min(free_len, (g->pattern->node_uv(static_cast<size_t>(nd)) - uv_end).norm());
+        }
+        if (std::isfinite(free_len) && wound > free_len) {
+          diags_.warning(&f, a.span, "D0508",
+                         fmt::format("{:g} turns round the {} take about {:.2f} m of cloth, but only {:.2f} m is free "
+                                     "between this end and where the cloth is held",
+                                     *turns, ring_name, wound, free_len))
+              .help("wrap fewer `turns`, or make the garment longer");
+        }
       }
       // An end wound round the body is held by hand until tucked or released.
       target_lm = *ring;

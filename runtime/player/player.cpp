@@ -28,6 +28,12 @@ struct LiveTrack {
   Eigen::Vector3d start_centre = Eigen::Vector3d::Zero();
   std::vector<Eigen::Vector3d> captured;  // offsets from the centre at start
   bool checked_reach = false;
+  // The hands give: while the cloth at the held nodes is stretched past
+  // what it can take, the track's clock stands still (the target waits),
+  // and the rest of its path comes this much later. There is no limit: a
+  // track that cannot go on waits until it is released, and is reported.
+  double lag = 0;
+  bool reported_lag = false;
 };
 
 // Where each node of a track should be at time t (world).
@@ -154,7 +160,7 @@ bool Play(const sched::Schedule& schedule, const Collider& body, PatternSource& 
   }
 
   const double dt = options.frame_dt;
-  const double T = schedule.duration;
+  const double T = options.until > 0 ? std::min(schedule.duration, options.until) : schedule.duration;
   int frames = static_cast<int>(std::ceil(T / dt - 1e-9));
   double next_record = 0;
   std::vector<std::vector<Eigen::Vector3d>> recorded;
@@ -167,6 +173,24 @@ bool Play(const sched::Schedule& schedule, const Collider& body, PatternSource& 
   };
   record(0);
   std::vector<Eigen::Vector3d> a, b;
+  // How taut the cloth is at a track's held nodes, now: the mean over the
+  // nodes of the largest strain of the edges at each (one stray edge does
+  // not stop a hand; a pull felt all along the grip does).
+  auto held_strain = [&](const LiveTrack& lt) {
+    const auto& p = solver.positions();
+    double sum = 0;
+    for (int n : lt.track->nodes) {
+      const size_t i = lt.offset + static_cast<size_t>(n);
+      double worst = 0;
+      for (const auto& [j, l] : edges_at[i])
+        if (l > 0) worst = std::max(worst, (p[i] - p[static_cast<size_t>(j)]).norm() / l - 1);
+      sum += worst;
+    }
+    return lt.track->nodes.empty() ? 0.0 : sum / static_cast<double>(lt.track->nodes.size());
+  };
+  // Past this the hands wait: the strain at which a finished track is
+  // reported as pulling the cloth too long.
+  const double yield_strain = 2 * mat.strain_limit + 0.02;
   auto last_progress = Clock::now();
   // DRAPE_TRACE=1 prints the solver's state after every frame (for profiling).
   const bool trace = std::getenv("DRAPE_TRACE") != nullptr;
@@ -204,13 +228,26 @@ bool Play(const sched::Schedule& schedule, const Collider& body, PatternSource& 
         lt.done = true;
         continue;
       }
-      targets_at(lt, std::max(t0, tr.start), &a);
-      targets_at(lt, t1, &b);
+      const double te0 = std::max(t0, tr.start) - lt.lag;
+      if (tr.verb != "place" && te0 < tr.end &&
+          held_strain(lt) > yield_strain) {
+        lt.lag += t1 - std::max(t0, tr.start);
+      }
+      const double te1 = t1 - lt.lag;
+      if (!lt.reported_lag && lt.lag >= 0.5 && (te1 >= tr.end || t1 + (t1 - t0) >= tr.release)) {
+        lt.reported_lag = true;
+        r.problems.push_back({tr.id, tr.source,
+                              fmt::format("`{}` waited {:.1f} s in all where the cloth was taut (the hands gave rather "
+                                          "than stretch it more than {:.0f}%): give it more cloth or more time",
+                                          tr.verb, lt.lag, yield_strain * 100)});
+      }
+      targets_at(lt, te0, &a);
+      targets_at(lt, te1, &b);
       for (size_t i = 0; i < tr.nodes.size(); ++i) solver.attach(static_cast<int>(lt.offset) + tr.nodes[i], a[i], b[i], w);
       // When the drive ends, check that the nodes got there.
-      if (!lt.checked_reach && t1 >= tr.end + 0.3 && (std::isinf(tr.release) || tr.release > tr.end + 0.3)) {
+      if (!lt.checked_reach && te1 >= tr.end + 0.3 && (std::isinf(tr.release) || tr.release > t1)) {
         lt.checked_reach = true;
-        targets_at(lt, t1, &b);
+        targets_at(lt, te1, &b);
         double worst = 0;
         for (size_t i = 0; i < tr.nodes.size(); ++i)
           worst = std::max(worst, (pos[lt.offset + static_cast<size_t>(tr.nodes[i])] - b[i]).norm());
@@ -254,6 +291,17 @@ bool Play(const sched::Schedule& schedule, const Collider& body, PatternSource& 
         if (ph.start <= t1 && t1 <= ph.end + 1e-9) p.statement = &ph.source;
       options.progress(p);
     }
+  }
+
+  // Tracks the run ended on while they still waited for the cloth to give.
+  for (auto& lt : live) {
+    const sched::Track& tr = *lt.track;
+    if (!lt.started || lt.done || lt.checked_reach || lt.reported_lag || lt.lag <= 0) continue;
+    if (r.simulated_seconds - lt.lag >= tr.end) continue;
+    r.problems.push_back({tr.id, tr.source,
+                          fmt::format("`{}` stopped short: the hands waited {:.1f} s rather than stretch the cloth more "
+                                      "than {:.0f}%, and the target is farther than the cloth can reach",
+                                      tr.verb, lt.lag, yield_strain * 100)});
   }
 
   // Gather the result per garment.

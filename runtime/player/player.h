@@ -42,6 +42,7 @@ struct PlayOptions {
   std::function<void(const Progress&)> progress;  // called a few times a second
   const std::atomic<bool>* cancel = nullptr;      // set to stop early (Ctrl-C)
   double record_fps = 0;          // > 0: keep the cloth at this frame rate (for --frames/--animate)
+  double until = 0;               // > 0: stop after this much simulated time
 };
 
 struct ExpectationResult {

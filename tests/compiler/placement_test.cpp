@@ -92,6 +92,38 @@ TEST(Placement, AWrapGoesRoundTheWayItsBandAlreadyRuns) {
   }
 }
 
+TEST(Placement, AWrapThatNeedsMoreClothThanIsFreeWarns) {
+  // The toy waist is a circle of 15 cm: with its clearance and the layers
+  // a turn takes about 1.16 m. A 3 m cloth leaves 2.14 m free beyond its band.
+  auto two = compile_text("garment sari = rectangle(3 m, 0.8 m)\n"
+                          "place sari around waist leaving sari.end.left free\n"
+                          "wrap sari.end.left around waist turns 1.5\n");
+  ASSERT_TRUE(two.schedule) << two.diagnostics;
+  EXPECT_EQ(two.diagnostics.find("D0508"), std::string::npos) << two.diagnostics;
+  auto three = compile_text("garment sari = rectangle(3 m, 0.8 m)\n"
+                            "place sari around waist leaving sari.end.left free\n"
+                            "wrap sari.end.left around waist turns 2\n");
+  ASSERT_TRUE(three.schedule) << three.diagnostics;
+  EXPECT_NE(three.diagnostics.find("test.drape:3:1: warning[D0508]: 2 turns round the waist take about 2.32 m of "
+                                   "cloth, but only 2.14 m is free"),
+            std::string::npos)
+      << three.diagnostics;
+}
+
+TEST(Placement, AHandGripsTheClothRoundACorner) {
+  auto c = compile_text("garment sari = rectangle(3 m, 0.8 m)\n"
+                        "  resolution 2.5 cm\n"
+                        "place sari around waist leaving sari.end.left free\n"
+                        "wrap sari.corner.top_left around waist turns 1\n");
+  ASSERT_TRUE(c.schedule) << c.diagnostics;
+  const sched::Track* wrap = nullptr;
+  for (const auto& t : c.schedule->tracks)
+    if (t.verb == "wrap") wrap = &t;
+  ASSERT_NE(wrap, nullptr);
+  // Nodes every 2.5 cm, 121 to a row: a fist (5 cm) round the corner.
+  EXPECT_EQ(wrap->nodes, (std::vector<int>{0, 1, 2, 121, 122, 242}));
+}
+
 TEST(Expressions, MinAndMaxPickAQuantityOfOneKind) {
   auto c = compile_text(
       "param breadth = min(1.1 m, body.height - 80 cm, 95 cm)\n"

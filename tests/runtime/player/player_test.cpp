@@ -148,6 +148,44 @@ TEST(Player, UnreachableTargetIsReportedWithItsStatement) {
   EXPECT_NE(r.problems[0].message.find("farther than the cloth can reach"), std::string::npos) << r.problems[0].message;
 }
 
+TEST(Player, HandsGiveRatherThanStretchTheCloth) {
+  // One edge held where it is, the opposite edge pulled 1 m away over 2 s:
+  // the cloth is 60 cm wide and cannot follow. The pulling hands wait
+  // while the cloth at them is taut, so the cloth stays near its strain
+  // limit instead of being pulled as long as the target asks.
+  sched::Schedule s = flat_cloth(1.0);
+  sched::Track hold;
+  hold.id = 1;
+  hold.garment = "cloth";
+  hold.nodes = part(s, "edge.left");
+  hold.from_current = true;
+  hold.keep_shape = true;
+  hold.verb = "pin";
+  hold.source = {"give.drape", 2, 1, "pin ..."};
+  s.tracks.push_back(hold);
+  sched::Track pull = hold;
+  pull.id = 2;
+  pull.nodes = part(s, "edge.right");
+  pull.end = 2.0;
+  pull.waypoints = {Eigen::Vector3d(1.3, 1.0, 0)};
+  pull.source = {"give.drape", 3, 1, "move ..."};
+  s.tracks.push_back(pull);
+  s.duration = 2.5;
+  Sphere far_away(Eigen::Vector3d(0, -10, 0), 0.1);
+  PatternLibrary lib;
+  DrapeResult r;
+  std::string err;
+  ASSERT_TRUE(Play(s, far_away, lib, PlayOptions{}, &r, &err)) << err;
+  // The hands wait once the pull passes 2 x limit + 2%; one frame's motion
+  // (0.8 cm over 6 cm edges) may come on top of that.
+  const double limit = s.garments[0].material.strain_limit;
+  EXPECT_LT(r.strain_max, 2 * limit + 0.02 + 0.14) << "the hands pulled on";
+  bool told = false;
+  for (const auto& p : r.problems)
+    told = told || (p.source.line == 3 && p.message.find("hands waited") != std::string::npos);
+  EXPECT_TRUE(told) << "the report says the pull stopped short";
+}
+
 TEST(Player, SameInputsGiveIdenticalOutput) {
   sched::Schedule s = flat_cloth(0.55);
   s.duration = 0.8;
