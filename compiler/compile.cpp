@@ -2109,6 +2109,11 @@ ActionResult Compiler::action(const ast::Action& a, ActionContext ctx) {
               .help("wrap fewer `turns`, or make the garment longer");
         }
       }
+      // The hand gathers what it holds into a vertical bunch as it goes: a
+      // grip that kept its width would reach into the layers beneath when
+      // it lies across the path (an end held out in front does).
+      t.target_offsets.clear();
+      for (const auto& p : start_pos) t.target_offsets.push_back(Vec3(0, (p - from).y(), 0));
       // An end wound round the body is held by hand until tucked or released.
       target_lm = *ring;
       target_lm->point = t.waypoints.back();

@@ -203,7 +203,7 @@ bool SelfCollision::valid(const std::vector<Vec3>& x, ThreadPool& pool) const {
 int SelfCollision::project(std::vector<Vec3>& x, const std::vector<Vec3>& x_prev,
                            const std::vector<double>& inv_mass,
                            const std::vector<std::array<int, 3>>& triangles, double thickness, double mu,
-                           ThreadPool& pool) {
+                           double max_push, ThreadPool& pool) {
   if (contacts_.empty()) return 0;
   std::atomic<int> active{0};
   auto solve = [&](int k) {
@@ -236,6 +236,11 @@ int SelfCollision::project(std::vector<Vec3>& x, const std::vector<Vec3>& x_prev
       value = dl - thickness;
     }
     if (value >= 0.0) return;
+    // No push is larger than one substep's motion could have made the
+    // overlap: a vertex deep inside the prism of a badly stretched triangle
+    // is pushed back over several substeps, not flung across the scene
+    // (which stretches more triangles and feeds a blow-up).
+    value = std::max(value, -max_push);
     const double wp = inv_mass[static_cast<size_t>(c.vertex)];
     const double w0 = inv_mass[static_cast<size_t>(tri[0])], w1 = inv_mass[static_cast<size_t>(tri[1])],
                  w2 = inv_mass[static_cast<size_t>(tri[2])];

@@ -42,10 +42,10 @@ class SelfCollision {
   // One Gauss–Seidel pass over the pairs: pushes vertex and triangle apart to
   // `thickness` along the remembered side, with Coulomb friction `mu` against
   // the relative tangential motion since x_prev. Returns the number of
-  // active (touching) pairs.
+  // active (touching) pairs. No pair pushes by more than `max_push`.
   int project(std::vector<Eigen::Vector3d>& x, const std::vector<Eigen::Vector3d>& x_prev,
               const std::vector<double>& inv_mass, const std::vector<std::array<int, 3>>& triangles,
-              double thickness, double mu, ThreadPool& pool);
+              double thickness, double mu, double max_push, ThreadPool& pool);
 
   const std::vector<VertexTriangleContact>& contacts() const { return contacts_; }
   int builds() const { return builds_; }
