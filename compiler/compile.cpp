@@ -1805,33 +1805,25 @@ void Compiler::place(const ast::Action& a, const Selection& subject, const Sourc
       if (ex * ex + ez * ez <= 1.0) held.push_back(static_cast<int>(i));
     }
   }
-  if (!held.empty()) {
+  // A hold from t = 0 where the nodes were put; `until_first_action` ones
+  // let go as the first action takes the garment in hand.
+  auto hold = [&](std::vector<int> nodes, sched::TrackKind kind, bool until_first_action) {
+    if (nodes.empty()) return;
     sched::Track t;
     t.garment = g->name;
-    t.nodes = held;
-    t.kind = ring ? sched::TrackKind::Tuck : sched::TrackKind::Drive;
+    t.nodes = std::move(nodes);
+    t.kind = kind;
     t.verb = "place";
     t.start = 0;
     t.end = 0;
     t.from_current = true;
     t.keep_shape = true;
     add_track(t, f, a.span);
-    if (!ring) first_action_holds_[g->name].push_back(tracks_.size() - 1);
-  }
-  if (!free_end_top.empty()) {
-    // The dresser holds the free ends out, poised, until the draping begins.
-    sched::Track t;
-    t.garment = g->name;
-    t.nodes = free_end_top;
-    t.kind = sched::TrackKind::Drive;
-    t.verb = "place";
-    t.start = 0;
-    t.end = 0;
-    t.from_current = true;
-    t.keep_shape = true;
-    add_track(t, f, a.span);
-    first_action_holds_[g->name].push_back(tracks_.size() - 1);
-  }
+    if (until_first_action) first_action_holds_[g->name].push_back(tracks_.size() - 1);
+  };
+  hold(held, ring ? sched::TrackKind::Tuck : sched::TrackKind::Drive, !ring);
+  // The dresser holds the free ends out, poised, until the draping begins.
+  hold(free_end_top, sched::TrackKind::Drive, true);
 }
 
 ActionResult Compiler::action(const ast::Action& a, ActionContext ctx) {
