@@ -1,12 +1,11 @@
-#include <cstdio>
-#include <cstdlib>
 #include "runtime/player/player.h"
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <map>
-#include <numbers>
 
 #include <fmt/format.h>
 
@@ -173,22 +172,23 @@ bool Play(const sched::Schedule& schedule, const Collider& body, PatternSource& 
   };
   record(0);
   std::vector<Eigen::Vector3d> a, b;
-  // How taut the cloth is at a track's held nodes, now: the mean over the
-  // nodes of the largest strain of the edges at each (one stray edge does
-  // not stop a hand; a pull felt all along the grip does).
-  auto held_strain = [&](const LiveTrack& lt) {
+  // The largest strain, now, of the edges at a node of the merged mesh.
+  auto strain_at = [&](size_t i) {
     const auto& p = solver.positions();
+    double worst = 0;
+    for (const auto& [j, l] : edges_at[i])
+      if (l > 0) worst = std::max(worst, (p[i] - p[static_cast<size_t>(j)]).norm() / l - 1);
+    return worst;
+  };
+  // How taut the cloth is at a track's held nodes: the mean of strain_at
+  // over them (one stray edge does not stop a hand; a pull felt all along
+  // the grip does).
+  auto held_strain = [&](const LiveTrack& lt) {
     double sum = 0;
-    for (int n : lt.track->nodes) {
-      const size_t i = lt.offset + static_cast<size_t>(n);
-      double worst = 0;
-      for (const auto& [j, l] : edges_at[i])
-        if (l > 0) worst = std::max(worst, (p[i] - p[static_cast<size_t>(j)]).norm() / l - 1);
-      sum += worst;
-    }
+    for (int n : lt.track->nodes) sum += strain_at(lt.offset + static_cast<size_t>(n));
     return lt.track->nodes.empty() ? 0.0 : sum / static_cast<double>(lt.track->nodes.size());
   };
-  // Past this the hands wait: the strain at which a finished track is
+  // Past this the hands wait; a finished track still this taut at a node is
   // reported as pulling the cloth too long.
   const double yield_strain = 2 * mat.strain_limit + 0.02;
   auto last_progress = Clock::now();
@@ -252,12 +252,8 @@ bool Play(const sched::Schedule& schedule, const Collider& body, PatternSource& 
         for (size_t i = 0; i < tr.nodes.size(); ++i)
           worst = std::max(worst, (pos[lt.offset + static_cast<size_t>(tr.nodes[i])] - b[i]).norm());
         double strain = 0;
-        for (int n : tr.nodes) {
-          size_t i = lt.offset + static_cast<size_t>(n);
-          for (const auto& [j, l] : edges_at[i])
-            if (l > 0) strain = std::max(strain, (pos[i] - pos[static_cast<size_t>(j)]).norm() / l - 1);
-        }
-        if (strain > 2 * mat.strain_limit + 0.02) {
+        for (int n : tr.nodes) strain = std::max(strain, strain_at(lt.offset + static_cast<size_t>(n)));
+        if (strain > yield_strain) {
           r.problems.push_back({tr.id, tr.source,
                                 fmt::format("`{}` pulls the cloth {:.0f}% long where it holds it (the limit is {:.0f}%): "
                                             "the target is farther than the cloth can reach",

@@ -32,6 +32,13 @@ Compiled compile_text(const std::string& text) {
   return out;
 }
 
+// The first track of a verb in a schedule, or nullptr.
+const sched::Track* first_track(const sched::Schedule& s, const std::string& verb) {
+  for (const auto& t : s.tracks)
+    if (t.verb == verb) return &t;
+  return nullptr;
+}
+
 // Largest stretch of a grid edge of the W x H toy pattern (nodes every
 // `step`) in the garment's starting position.
 double worst_start_stretch(const sched::Garment& g, double w, double h, double step) {
@@ -83,9 +90,7 @@ TEST(Placement, AWrapGoesRoundTheWayItsBandAlreadyRuns) {
                           "place sari around waist leaving sari.end." + end + " free\n"
                           "wrap sari.end." + end + " around waist turns 1\n");
     ASSERT_TRUE(c.schedule) << c.diagnostics;
-    const sched::Track* wrap = nullptr;
-    for (const auto& t : c.schedule->tracks)
-      if (t.verb == "wrap") wrap = &t;
+    const sched::Track* wrap = first_track(*c.schedule, "wrap");
     ASSERT_NE(wrap, nullptr);
     const double turns = compiler::paths::winding_turns(wrap->waypoints, Vec3(0, 1.0, 0));
     EXPECT_NEAR(turns, sign, 0.1) << end;
@@ -116,9 +121,7 @@ TEST(Placement, AHandGripsTheClothRoundACorner) {
                         "place sari around waist leaving sari.end.left free\n"
                         "wrap sari.corner.top_left around waist turns 1\n");
   ASSERT_TRUE(c.schedule) << c.diagnostics;
-  const sched::Track* wrap = nullptr;
-  for (const auto& t : c.schedule->tracks)
-    if (t.verb == "wrap") wrap = &t;
+  const sched::Track* wrap = first_track(*c.schedule, "wrap");
   ASSERT_NE(wrap, nullptr);
   // Nodes every 2.5 cm, 121 to a row: a fist (5 cm) round the corner.
   EXPECT_EQ(wrap->nodes, (std::vector<int>{0, 1, 2, 121, 122, 242}));
