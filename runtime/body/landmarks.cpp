@@ -142,7 +142,7 @@ double limb_radius(const TriangleBvh& bvh, const Vec3& joint) {
 const std::vector<std::string>& human_landmark_names() {
   static const std::vector<std::string> names = {
       "head",          "neck.front",      "neck.back",       "shoulder.left",
-      "shoulder.right", "chest.left",     "chest.right",     "back.upper",
+      "shoulder.right", "shoulder.left.top", "shoulder.right.top", "chest.left",     "chest.right",     "back.upper",
       "back.lower",    "waist",           "waist.front",     "waist.back",
       "waist.left",    "waist.right",     "navel",           "hips",
       "chest",         "hip.left",        "hip.right",       "crotch",
@@ -304,6 +304,13 @@ bool analyze_human(const TriMesh& mesh, const TriangleBvh& bvh, const std::vecto
     const Vec3 sh = J["shoulder" + s], el = J["elbow" + s], wr = J["wrist" + s], ha = J["hand" + s];
     const Vec3 hp = J["hip" + s], kn = J["knee" + s], an = J["ankle" + s];
     L["shoulder" + s] = surf.cast(sh, Vec3::UnitY());
+    {
+      // The top of the shoulder half-way from the side of the neck to the
+      // shoulder joint: where a scarf, a yoke or a pallu rests.
+      const double neck_side = neck_c.x() + out_x * 0.5 * (neck.hi.x() - neck.lo.x());
+      L["shoulder" + s + ".top"] = surf.cast(Vec3(0.5 * (neck_side + sh.x()), sh.y(), 0.5 * (neck_c.z() + sh.z())),
+                                           Vec3::UnitY());
+    }
     L["hip" + s] = surf.cast(hp, Vec3(out_x, 0, 0));
     L["knee" + s] = surf.cast(kn, Vec3::UnitZ());
     L["ankle" + s] = surf.cast(an, Vec3(out_x, 0, 0));

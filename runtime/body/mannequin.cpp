@@ -146,10 +146,12 @@ struct Shape {
   TaperedCapsule neck;
   Ellipsoid head, nose;
   Limb arm[2], leg[2];
-  double k_arm = 0.04, k_leg = 0.035, k_neck = 0.03;
+  TaperedCapsule trapezius[2];  // neck to shoulder: the slope a scarf or a yoke rests on
+  double k_arm = 0.04, k_leg = 0.035, k_neck = 0.03, k_trapezius = 0.03;
 
   double eval(const Vec3& p) const {
     double f = torso.eval(p);
+    for (const TaperedCapsule& c : trapezius) f = smin(f, c.eval(p), k_trapezius);
     f = smin(f, neck.eval(p), k_neck);
     f = smin(f, smin(head.eval(p), nose.eval(p), 0.012), 0.03);
     for (const Limb& l : arm)
@@ -303,6 +305,11 @@ Shape make_shape(Layout* L) {
                fdir.cross(thin).normalized()};
     place_limb_bounds(&arm, 0.12 * s);
     J["shoulder" + std::string(name)] = shoulder;
+    // The trapezius slopes down from the base of the neck to the top of the
+    // shoulder (about 20 degrees), a little behind the joints.
+    sh.trapezius[side] = {Vec3(sx * 0.7 * r_neck, sh_y + 0.05 * s, -0.02 * s),
+                          Vec3(sx * (0.5 * p.shoulder_width - 0.035 * s), sh_y + 0.008 * s, -0.012 * s),
+                          0.045 * s, 0.035 * s};
     J["elbow" + std::string(name)] = elbow;
     J["wrist" + std::string(name)] = wrist;
     J["hand" + std::string(name)] = hand;

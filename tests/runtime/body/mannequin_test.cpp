@@ -116,6 +116,24 @@ TEST_P(PresetTest, LandmarksOnSurfaceAndMirrored) {
   EXPECT_GT(elbow.x(), b->landmark("waist.left")->point.x() + 0.08);
 }
 
+// The line from the neck to the shoulder slopes down, as a trapezius does:
+// the top of the shoulder, half-way out, is no lower than the shoulder
+// point itself (a dip there once let a scarf slide out onto the arm).
+TEST_P(PresetTest, ShoulderTopLiesOnTheSlopeFromNeckToShoulder) {
+  const Body* b = preset(GetParam());
+  ASSERT_NE(b, nullptr);
+  for (const char* side : {"left", "right"}) {
+    const Landmark top = *b->landmark(std::string("shoulder.") + side + ".top");
+    const Landmark tip = *b->landmark(std::string("shoulder.") + side);
+    const Landmark neck = *b->landmark("neck.back");
+    EXPECT_GT(std::abs(top.point.x()), 0.3 * std::abs(tip.point.x())) << side;
+    EXPECT_LT(std::abs(top.point.x()), 0.85 * std::abs(tip.point.x())) << side;
+    EXPECT_GT(top.point.y(), tip.point.y() - 0.005) << side;
+    EXPECT_LT(top.point.y(), neck.point.y()) << side;
+    EXPECT_GT(top.normal.y(), 0.5) << side << ": the top faces up";
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(AllPresets, PresetTest,
                          ::testing::Values("default", "slim", "broad", "tall", "short", "child"));
 
