@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <algorithm>
 #include <iostream>
+#include <limits>
 #include <sstream>
 
 #include <CLI/CLI.hpp>
@@ -53,6 +54,23 @@ void add_body_options(CLI::App* cmd, CommonScriptOptions& o) {
 
 // Reads, parses and compiles one script; prints diagnostics. Returns an exit code
 // (0 when the schedule is ready).
+// " (near shoulder.left)": the point landmark nearest to p, for saying
+// where in the drape something happened; empty when the body has none.
+std::string nearest_point_landmark(const runtime::Body& body, const Eigen::Vector3d& p) {
+  std::string best;
+  double best_d = std::numeric_limits<double>::infinity();
+  for (const auto& name : body.landmark_names()) {
+    const auto l = body.landmark(name);
+    if (!l || l->kind != Landmark::Kind::Point) continue;
+    const double d = (l->point - p).norm();
+    if (d < best_d) {
+      best_d = d;
+      best = name;
+    }
+  }
+  return best.empty() ? "" : fmt::format(" (near {})", best);
+}
+
 int load_and_compile(const std::string& arg, const CommonScriptOptions& o, runtime::BodyLibrary& bodies,
                      runtime::PatternLibrary& patterns, Compiled* out, std::string* path_out = nullptr) {
   std::string msg;
@@ -315,9 +333,10 @@ int main(int argc, char** argv) {
           "drape: {} draped in {:.1f} s ({:.1f} s simulated, {} substeps, {} vertices, {} triangles)\n",
           s.style.empty() ? path : s.style, result.wall_seconds, result.simulated_seconds, result.substeps,
           result.vertices, result.triangles);
-      std::cerr << fmt::format("  strain max {:.1f}% mean {:.2f}%, penetrations {}, self-intersections {}, kinetic energy {:.2g} J\n",
-                               result.strain_max * 100, result.strain_mean * 100, result.penetration_count,
-                               result.self_intersections, result.kinetic_energy_end);
+      std::cerr << fmt::format(
+          "  strain max {:.1f}%{} mean {:.2f}%, penetrations {}, self-intersections {}, kinetic energy {:.2g} J\n",
+          result.strain_max * 100, nearest_point_landmark(*body, result.strain_max_at), result.strain_mean * 100,
+          result.penetration_count, result.self_intersections, result.kinetic_energy_end);
       for (const auto& e : result.expectations)
         std::cerr << fmt::format("  expect {}: {} ({})\n", e.text, e.passed ? "passed" : "FAILED", e.detail);
     }

@@ -7,6 +7,7 @@
 #include <numbers>
 #include <set>
 
+#include <Eigen/Geometry>
 #include <fmt/format.h>
 
 #include "compiler/paths.h"
@@ -263,6 +264,9 @@ class Compiler {
   void end_holds(const std::vector<int>& nodes, const std::string& garment, double t, const SourceFile& f, Span span,
                  bool include_tucks);
   Vec3 centre(const Selection& s) const;
+  // The turn of a thrown grip (see `throw`), or nullopt where it is undefined.
+  std::optional<Eigen::Matrix3d> turn_of_throw(const GarmentState& g, const Selection& subject, const Vec3& from,
+                                               const Vec3& to, const Vec3& over) const;
   GarmentState* garment(const std::string& name);
   void set_nominal(const Selection& s, const std::vector<Vec3>& pos);
   sched::SourceRef ref(const SourceFile& f, Span span) const;
@@ -305,6 +309,68 @@ GarmentState* Compiler::garment(const std::string& name) {
   for (auto& g : garments_)
     if (g->name == name) return g.get();
   return nullptr;
+}
+
+// The widest grip a throw turns over (m): two hands apart.
+constexpr double kMaxTurnedGrip = 0.5;
+
+std::optional<Eigen::Matrix3d> Compiler::turn_of_throw(const GarmentState& g, const Selection& subject, const Vec3& from,
+                                                       const Vec3& to, const Vec3& over) const {
+  // The rest of the garment's centre, seen from the hand.
+  std::vector<char> in_subject(g.nominal.size(), 0);
+  for (int nd : subject.nodes) in_subject[static_cast<size_t>(nd)] = 1;
+  Vec3 rest = Vec3::Zero();
+  int count = 0;
+  for (size_t i = 0; i < g.nominal.size(); ++i)
+    if (!in_subject[i]) {
+      rest += g.nominal[i];
+      ++count;
+    }
+  if (count == 0) return std::nullopt;
+  rest /= count;
+  // A hand turns what it holds; a grip wider than two hands apart (a whole
+  // edge of a toga) is carried flat.
+  double extent = 0;
+  for (int a : subject.nodes)
+    for (int b : subject.nodes)
+      extent = std::max(extent, (g.nominal[static_cast<size_t>(a)] - g.nominal[static_cast<size_t>(b)]).norm());
+  if (extent > kMaxTurnedGrip) return std::nullopt;
+  // Which way the cloth faces now: the mean normal of the triangles at the
+  // grip, turned away from the body's axis (an end held out beyond the arm
+  // has no body surface of its own to face).
+  Vec3 face = Vec3::Zero();
+  for (const auto& tri : g.pattern->triangles())
+    if (in_subject[static_cast<size_t>(tri[0])] || in_subject[static_cast<size_t>(tri[1])] ||
+        in_subject[static_cast<size_t>(tri[2])]) {
+      const Vec3& a = g.nominal[static_cast<size_t>(tri[0])];
+      face += (g.nominal[static_cast<size_t>(tri[1])] - a).cross(g.nominal[static_cast<size_t>(tri[2])] - a);
+    }
+  Vec3 axis_point = Vec3::Zero();
+  if (auto waist = body_->landmark("waist"); waist && waist->kind == Landmark::Kind::Ring) axis_point = waist->ring_center;
+  Vec3 radial = from - axis_point;
+  radial.y() = 0;
+  if (face.norm() < 1e-12 || radial.norm() < 1e-9) return std::nullopt;
+  face.normalize();
+  if (face.dot(radial) < 0) face = -face;
+  // A frame (towards the cloth, across, out of the body) at each end: after
+  // the throw the cloth faces the way the body does where it lands.
+  auto frame = [&](const Vec3& at, const Vec3& towards, std::optional<Vec3> facing) -> std::optional<Eigen::Matrix3d> {
+    Vec3 out;
+    body_->signed_distance(at, &out);
+    if (facing) out = *facing;
+    Vec3 d = towards - at;
+    d -= d.dot(out) * out;
+    if (d.norm() < 1e-6 || !out.allFinite()) return std::nullopt;
+    d.normalize();
+    Eigen::Matrix3d m;
+    m.col(0) = d;
+    m.col(2) = out.normalized();
+    m.col(1) = m.col(2).cross(m.col(0));
+    return m;
+  };
+  const auto f0 = frame(from, rest, face), f1 = frame(to, over, std::nullopt);
+  if (!f0 || !f1) return std::nullopt;
+  return Eigen::Matrix3d(*f1 * f0->transpose());
 }
 
 Vec3 Compiler::centre(const Selection& s) const {
@@ -2147,6 +2213,14 @@ ActionResult Compiler::action(const ast::Action& a, ActionContext ctx) {
       target_lm = over;
       auto path = paths::throw_over(*body_, from, *over, std::max(clearance, 0.08));
       t.waypoints = path.points;
+      // The hand turns as it throws: the cloth it holds leaves it towards
+      // the rest of the garment before, and back up over the landmark
+      // after, with the cloth's face against the body both times (an end
+      // held upright behind the back hangs flat on the chest once thrown).
+      if (auto r = turn_of_throw(*g, *subject, from, t.waypoints.back(), over->point)) {
+        const Eigen::AngleAxisd aa(*r);
+        if (aa.angle() > 1e-6) t.turn = aa.axis() * aa.angle();
+      }
       if (clause(a, "release after pass")) {
         t.release = time_at_fraction(start, start + dur, path.pass_fraction);
         t.release_fade = 0.3;

@@ -92,6 +92,10 @@ struct Track {
   // Optional per-node final offsets (same length as `nodes`) that replace the
   // captured ones: used by fold and pleat, whose nodes change shape.
   std::vector<Vec3> target_offsets;
+  // Without target offsets: the held cloth turns about its centre by this
+  // rotation (axis × angle in radians) as the drive goes, as a hand does
+  // that throws an end over a shoulder. Zero: no turn.
+  Vec3 turn = Vec3::Zero();
   std::string verb;          // "pin", "fold", ... for reports
   SourceRef source;
 };

@@ -1,6 +1,7 @@
 #include "compiler/schedule_io.h"
 
 #include <cmath>
+#include <numbers>
 
 #include <fmt/format.h>
 
@@ -82,6 +83,10 @@ std::string to_text(const Schedule& s) {
     out += fmt::format("  path {}{}", t.from_current ? "from current" : "from", t.keep_shape ? ", keeping shape" : "");
     out += "\n";
     for (const auto& w : t.waypoints) out += fmt::format("    {}\n", vec(w));
+    if (t.turn.norm() > 0) {
+      const double angle = t.turn.norm();
+      out += fmt::format("  turn {} deg about {}\n", num(angle * 180 / std::numbers::pi), vec(t.turn / angle));
+    }
     if (!t.target_offsets.empty()) {
       out += fmt::format("  reshape {} nodes, offsets", t.target_offsets.size());
       for (size_t i = 0; i < t.target_offsets.size(); ++i) {
@@ -174,6 +179,7 @@ nlohmann::json to_json(const Schedule& s) {
     tj["keep_shape"] = t.keep_shape;
     for (const auto& w : t.waypoints) tj["waypoints"].push_back(vec_json(w));
     for (const auto& w : t.target_offsets) tj["target_offsets"].push_back(vec_json(w));
+    if (t.turn.norm() > 0) tj["turn"] = vec_json(t.turn);
     tj["source"] = source_json(t.source);
     j["tracks"].push_back(tj);
   }
@@ -259,6 +265,7 @@ std::optional<Schedule> from_json(const nlohmann::json& j, std::string* error) {
         for (const auto& w : tj.at("waypoints")) t.waypoints.push_back(json_vec(w));
       if (tj.contains("target_offsets"))
         for (const auto& w : tj.at("target_offsets")) t.target_offsets.push_back(json_vec(w));
+      if (tj.contains("turn")) t.turn = json_vec(tj.at("turn"));
       t.source = json_source(tj.at("source"));
       s.tracks.push_back(std::move(t));
     }

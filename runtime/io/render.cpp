@@ -58,6 +58,8 @@ struct Frame {
   std::vector<Color> color;
 };
 
+constexpr double kClothDepthBias = 0.004;  // m
+
 void shade_into(const Scene& scene, const Camera& cam, Frame* fb) {
   const Vector3d to_cam = -cam.forward;
   // Key light from the viewer's upper left, fill from the right, in view space.
@@ -74,9 +76,14 @@ void shade_into(const Scene& scene, const Camera& cam, Frame* fb) {
     const Color base = linear(m.color);
     std::vector<Eigen::Vector2d> s(m.positions.size());
     std::vector<double> d(m.positions.size());
+    // Cloth (two-sided) is drawn a little nearer than it is: it lies on the
+    // skin at its thickness (under a millimetre), and a flat triangle
+    // across a curve of the body dips below the skin between its corners,
+    // which showed the body through the cloth in specks.
+    const double bias = m.double_sided ? kClothDepthBias : 0.0;
     for (size_t i = 0; i < m.positions.size(); ++i) {
       s[i] = cam.to_screen(m.positions[i]);
-      d[i] = cam.depth(m.positions[i]);
+      d[i] = cam.depth(m.positions[i]) - bias;
     }
     for (const auto& t : m.triangles) {
       const size_t i0 = static_cast<size_t>(t[0]), i1 = static_cast<size_t>(t[1]), i2 = static_cast<size_t>(t[2]);

@@ -6,7 +6,9 @@
 #include <cstdio>
 #include <cstdlib>
 #include <map>
+#include <tuple>
 
+#include <Eigen/Geometry>
 #include <fmt/format.h>
 
 #include "compiler/schedule_io.h"
@@ -41,9 +43,13 @@ void targets_at(const LiveTrack& lt, double t, std::vector<Eigen::Vector3d>* out
   Eigen::Vector3d c = sched::track_centre_at(tr, lt.start_centre, t);
   double s = sched::track_progress(tr, t);
   out->resize(tr.nodes.size());
+  const double angle = tr.turn.norm();
+  const Eigen::Matrix3d turn =
+      angle > 0 ? Eigen::AngleAxisd(s * angle, tr.turn / angle).toRotationMatrix() : Eigen::Matrix3d::Identity();
   for (size_t i = 0; i < tr.nodes.size(); ++i) {
     Eigen::Vector3d off = lt.captured[i];
     if (!tr.target_offsets.empty()) off = (1 - s) * lt.captured[i] + s * tr.target_offsets[i];
+    else if (angle > 0) off = turn * lt.captured[i];
     else if (!tr.keep_shape) off = (1 - s) * lt.captured[i];
     (*out)[i] = c + off;
   }
@@ -77,6 +83,34 @@ ClothMaterial to_solver(const sched::Material& m) {
 }
 
 std::array<double, 3> color_of(const sched::Color& c) { return {c.r, c.g, c.b}; }
+
+// DRAPE_TRACE: the most stretched edges at the end, where they are in the
+// pattern and in the world, and how far each end is from the body.
+void trace_worst_edges(const std::vector<Eigen::Vector2d>& rest_uv, const std::vector<Eigen::Vector3d>& pos,
+                       const std::vector<std::array<int, 3>>& tris, const Collider& body) {
+  std::vector<std::tuple<double, int, int>> worst;
+  for (const auto& t : tris)
+    for (int k = 0; k < 3; ++k) {
+      const int lo = std::min(t[static_cast<size_t>(k)], t[static_cast<size_t>((k + 1) % 3)]);
+      const int hi = std::max(t[static_cast<size_t>(k)], t[static_cast<size_t>((k + 1) % 3)]);
+      const double rest = (rest_uv[static_cast<size_t>(lo)] - rest_uv[static_cast<size_t>(hi)]).norm();
+      if (rest > 0) worst.emplace_back((pos[static_cast<size_t>(lo)] - pos[static_cast<size_t>(hi)]).norm() / rest - 1, lo, hi);
+    }
+  std::sort(worst.rbegin(), worst.rend());
+  worst.erase(std::unique(worst.begin(), worst.end()), worst.end());
+  for (size_t k = 0; k < std::min<size_t>(12, worst.size()); ++k) {
+    const auto [strain, ia, ib] = worst[k];
+    const Eigen::Vector3d& pa = pos[static_cast<size_t>(ia)];
+    const Eigen::Vector3d& pb = pos[static_cast<size_t>(ib)];
+    const Eigen::Vector2d& ua = rest_uv[static_cast<size_t>(ia)];
+    const Eigen::Vector2d& ub = rest_uv[static_cast<size_t>(ib)];
+    std::fprintf(stderr,
+                 "trace edge %d-%d strain=%.3f uv=(%.3f,%.3f)-(%.3f,%.3f) a=(%.3f,%.3f,%.3f) d=%.4f "
+                 "b=(%.3f,%.3f,%.3f) d=%.4f\n",
+                 ia, ib, strain, ua.x(), ua.y(), ub.x(), ub.y(), pa.x(), pa.y(), pa.z(), body.distance(pa, nullptr),
+                 pb.x(), pb.y(), pb.z(), body.distance(pb, nullptr));
+  }
+}
 
 }  // namespace
 
@@ -269,9 +303,25 @@ bool Play(const sched::Schedule& schedule, const Collider& body, PatternSource& 
     solver.step(t1 - t0);
     if (trace) {
       const SolverStats& st = solver.stats();
-      std::fprintf(stderr, "trace t=%.3f wall=%.2f substeps=%d builds=%lld pairs=%d active=%d strain=%.3f\n", t1,
+      // Every 30th frame also counts crossings (costly).
+      int crossings = -1;
+      if (k % 30 == 0) {
+        const auto pairs = self_intersecting_pairs(solver.positions(), tris);
+        crossings = static_cast<int>(pairs.size());
+        for (size_t q = 0; q < std::min<size_t>(pairs.size(), 6); ++q) {
+          const auto& ta = tris[static_cast<size_t>(pairs[q].first)];
+          const auto& tb = tris[static_cast<size_t>(pairs[q].second)];
+          const Eigen::Vector3d& pa = solver.positions()[static_cast<size_t>(ta[0])];
+          std::fprintf(stderr, "trace crossing uv (%.3f,%.3f) x (%.3f,%.3f) at (%.3f,%.3f,%.3f)\n",
+                       rest_uv[static_cast<size_t>(ta[0])].x(), rest_uv[static_cast<size_t>(ta[0])].y(),
+                       rest_uv[static_cast<size_t>(tb[0])].x(), rest_uv[static_cast<size_t>(tb[0])].y(), pa.x(), pa.y(),
+                       pa.z());
+        }
+      }
+      std::fprintf(stderr, "trace t=%.3f wall=%.2f substeps=%d builds=%lld pairs=%d active=%d strain=%.3f crossings=%d\n", t1,
                    std::chrono::duration<double>(Clock::now() - wall_start).count(), st.last_substeps,
-                   st.collision_builds, st.self_contact_pairs, st.active_self_contacts, st.max_strain_before_limit);
+                   st.collision_builds, st.self_contact_pairs, st.active_self_contacts, st.max_strain_before_limit,
+                   crossings);
     }
     record(t1);
     r.simulated_seconds = t1;
@@ -333,6 +383,10 @@ bool Play(const sched::Schedule& schedule, const Collider& body, PatternSource& 
   StrainStats st = edge_strain_stats(rest_uv, final_pos, tris);
   r.strain_max = st.max;
   r.strain_mean = st.mean;
+  if (trace) trace_worst_edges(rest_uv, final_pos, tris, body);
+  if (st.worst_a >= 0) {
+    r.strain_max_at = 0.5 * (final_pos[static_cast<size_t>(st.worst_a)] + final_pos[static_cast<size_t>(st.worst_b)]);
+  }
   r.strain_limit = mat.strain_limit;
   PenetrationStats ps = penetration_stats(final_pos, body, mat.thickness);
   r.penetration_count = ps.count;
@@ -360,7 +414,10 @@ nlohmann::json report_json(const DrapeResult& r, const sched::Schedule& s) {
   j["substeps"] = r.substeps;
   j["vertices"] = r.vertices;
   j["triangles"] = r.triangles;
-  j["strain"] = {{"max", r.strain_max}, {"mean", r.strain_mean}, {"limit", r.strain_limit}};
+  j["strain"] = {{"max", r.strain_max},
+                {"mean", r.strain_mean},
+                {"limit", r.strain_limit},
+                {"max_at_m", {r.strain_max_at.x(), r.strain_max_at.y(), r.strain_max_at.z()}}};
   j["penetration"] = {{"count", r.penetration_count}, {"max_depth_m", r.penetration_max_depth}};
   j["self_intersections"] = r.self_intersections;
   j["kinetic_energy_end"] = r.kinetic_energy_end;

@@ -79,6 +79,7 @@ struct DrapeResult {
   size_t triangles = 0;
   double strain_max = 0, strain_mean = 0;
   double strain_limit = 0;
+  Eigen::Vector3d strain_max_at = Eigen::Vector3d::Zero();  // middle of the most stretched edge
   int penetration_count = 0;
   double penetration_max_depth = 0;
   int self_intersections = 0;

@@ -30,7 +30,11 @@ StrainStats edge_strain_stats(const std::vector<Eigen::Vector2d>& rest_uv, const
     const double rest = (rest_uv[static_cast<size_t>(a)] - rest_uv[static_cast<size_t>(b)]).norm();
     if (rest <= 0.0) continue;
     const double strain = (positions[static_cast<size_t>(a)] - positions[static_cast<size_t>(b)]).norm() / rest - 1.0;
-    s.max = std::max(s.max, strain);
+    if (strain > s.max) {
+      s.max = strain;
+      s.worst_a = a;
+      s.worst_b = b;
+    }
     sum += std::abs(strain);
     ++n;
   }
@@ -68,8 +72,14 @@ bool triangles_intersect(const Vec3& a0, const Vec3& a1, const Vec3& a2, const V
 }
 
 int count_self_intersections(const std::vector<Vec3>& positions, const std::vector<std::array<int, 3>>& triangles) {
+  return static_cast<int>(self_intersecting_pairs(positions, triangles).size());
+}
+
+std::vector<std::pair<int, int>> self_intersecting_pairs(const std::vector<Vec3>& positions,
+                                                         const std::vector<std::array<int, 3>>& triangles) {
+  std::vector<std::pair<int, int>> pairs;
   const int nt = static_cast<int>(triangles.size());
-  if (nt < 2) return 0;
+  if (nt < 2) return pairs;
   std::vector<Vec3> lo(static_cast<size_t>(nt)), hi(static_cast<size_t>(nt));
   double extent = 0.0;
   for (int t = 0; t < nt; ++t) {
@@ -108,7 +118,6 @@ int count_self_intersections(const std::vector<Vec3>& positions, const std::vect
   std::vector<int> cursor(offsets.begin(), offsets.end() - 1);
   for (int t = 0; t < nt; ++t) cells(t, [&](std::uint32_t h) { entries[static_cast<size_t>(cursor[h]++)] = t; });
 
-  int count = 0;
   std::vector<int> found;
   for (int t = 0; t < nt; ++t) {
     found.clear();
@@ -134,10 +143,10 @@ int count_self_intersections(const std::vector<Vec3>& positions, const std::vect
       if (triangles_intersect(positions[static_cast<size_t>(ta[0])], positions[static_cast<size_t>(ta[1])],
                               positions[static_cast<size_t>(ta[2])], positions[static_cast<size_t>(tb[0])],
                               positions[static_cast<size_t>(tb[1])], positions[static_cast<size_t>(tb[2])]))
-        ++count;
+        pairs.emplace_back(t, u);
     }
   }
-  return count;
+  return pairs;
 }
 
 std::vector<double> lumped_masses(const std::vector<Eigen::Vector2d>& rest_uv,

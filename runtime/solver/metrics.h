@@ -2,6 +2,7 @@
 // Pure functions of their arguments; none needs a solver.
 #pragma once
 #include <array>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -13,6 +14,7 @@ namespace drape::runtime {
 struct StrainStats {
   double max = 0.0;   // largest edge strain |x_a − x_b| / |uv_a − uv_b| − 1 (stretch positive)
   double mean = 0.0;  // mean of |strain| over the unique edges
+  int worst_a = -1, worst_b = -1;  // the most stretched edge's vertices (-1: none)
 };
 
 // Edge strain of the mesh against its flat pattern (rest_uv, metres).
@@ -28,6 +30,9 @@ StrainStats edge_strain_stats(const std::vector<Eigen::Vector2d>& rest_uv,
 // triangles' boxes finds the candidates.
 int count_self_intersections(const std::vector<Eigen::Vector3d>& positions,
                              const std::vector<std::array<int, 3>>& triangles);
+// The intersecting pairs themselves (triangle indices, first < second).
+std::vector<std::pair<int, int>> self_intersecting_pairs(const std::vector<Eigen::Vector3d>& positions,
+                                                         const std::vector<std::array<int, 3>>& triangles);
 
 // Whether triangles (a0, a1, a2) and (b0, b1, b2) intersect (the test above).
 bool triangles_intersect(const Eigen::Vector3d& a0, const Eigen::Vector3d& a1, const Eigen::Vector3d& a2,

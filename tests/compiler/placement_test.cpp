@@ -2,11 +2,15 @@
 // the direction a wrap takes by default, and `min`/`max` in expressions.
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
+
 #include <algorithm>
+#include <numbers>
 #include <sstream>
 
 #include "compiler/compile.h"
 #include "compiler/paths.h"
+#include "compiler/schedule_io.h"
 #include "lang/parse.h"
 #include "tests/compiler/toy.h"
 
@@ -125,6 +129,38 @@ TEST(Placement, AHandGripsTheClothRoundACorner) {
   ASSERT_NE(wrap, nullptr);
   // Nodes every 2.5 cm, 121 to a row: a fist (5 cm) round the corner.
   EXPECT_EQ(wrap->nodes, (std::vector<int>{0, 1, 2, 121, 122, 242}));
+}
+
+// A hand that throws an end over a shoulder turns it over on the way: an
+// end held upright out behind the back lies flat on the chest after. The
+// two ends of a scarf turn by mirrored rotations; a grip wider than two
+// hands (the long edge of the same cloth) is carried flat.
+TEST(Placement, AThrownEndIsTurnedOverOnTheWay) {
+  auto c = compile_text("garment scarf = rectangle(1.2 m, 0.2 m)\n  resolution 2.5 cm\n"
+                        "place scarf at back.upper clearance 8 cm\n"
+                        "together {\n  throw scarf.end.left over shoulder.left over 2 s\n"
+                        "  throw scarf.end.right over shoulder.right over 2 s\n}\n"
+                        "throw scarf.edge.top over shoulder.left over 2 s\n");
+  ASSERT_TRUE(c.schedule) << c.diagnostics;
+  std::vector<const sched::Track*> throws;
+  for (const auto& t : c.schedule->tracks)
+    if (t.verb == "throw") throws.push_back(&t);
+  ASSERT_EQ(throws.size(), 3u);
+  const sched::Track& left = *throws[0];
+  const sched::Track& right = *throws[1];
+  ASSERT_GT(left.turn.norm(), 0.0);
+  ASSERT_GT(right.turn.norm(), 0.0);
+  EXPECT_NEAR(left.turn.norm(), right.turn.norm(), 5 * std::numbers::pi / 180);
+  // Mirrored in x: the rotation axis (a pseudovector) maps (x, y, z) -> (x, -y, -z).
+  const Eigen::Vector3d mirrored(right.turn.x(), -right.turn.y(), -right.turn.z());
+  EXPECT_LT((left.turn - mirrored).norm(), 0.1) << left.turn.transpose() << " vs " << right.turn.transpose();
+  // The end's face, turned to the back at the start, faces forward after.
+  const Eigen::Vector3d face = Eigen::AngleAxisd(left.turn.norm(), left.turn.normalized()) * -Eigen::Vector3d::UnitZ();
+  EXPECT_GT(face.z(), 0.5) << face.transpose();
+  // The whole 1.2 m top edge is not turned.
+  EXPECT_EQ(throws[2]->turn.norm(), 0.0);
+  // The schedule says so.
+  EXPECT_NE(sched::to_text(*c.schedule).find("turn "), std::string::npos);
 }
 
 TEST(Expressions, MinAndMaxPickAQuantityOfOneKind) {

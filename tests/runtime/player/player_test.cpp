@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <numbers>
 
 #include "compiler/schedule.h"
 #include "compiler/schedule_io.h"
@@ -54,6 +55,29 @@ std::vector<int> part(const sched::Schedule& s, const std::string& name) {
   std::string err;
   auto pat = lib.make(s.garments[0].pattern, &err);
   return *pat->part(name);
+}
+
+// A drive track of the cloth's part `name`, from `start` to `end`.
+sched::Track drive(const sched::Schedule& s, const std::string& name, const std::string& verb, double start,
+                   double end) {
+  sched::Track t;
+  t.id = static_cast<int>(s.tracks.size()) + 1;
+  t.garment = "cloth";
+  t.nodes = part(s, name);
+  t.start = start;
+  t.end = end;
+  t.verb = verb;
+  return t;
+}
+
+// Plays `s` on a far-away body (the cloth hangs in the air).
+DrapeResult play_in_air(const sched::Schedule& s) {
+  Sphere far_away(Eigen::Vector3d(0, -10, 0), 0.1);
+  PatternLibrary lib;
+  DrapeResult r;
+  std::string err;
+  EXPECT_TRUE(Play(s, far_away, lib, PlayOptions{}, &r, &err)) << err;
+  return r;
 }
 
 TEST(Player, DrivenNodesFollowTheirPathAndHold) {
@@ -120,6 +144,45 @@ TEST(Player, ClothDroppedOnASphereRestsOnItWithoutPenetration) {
   auto mid = part(s, "middle");
   EXPECT_NEAR(r.garments[0].positions[static_cast<size_t>(mid[0])].y(), 0.5, 0.02);
   for (const auto& q : r.garments[0].positions) EXPECT_GE(q.y(), -1e-6);
+}
+
+// A track with a turn carries its nodes round their centre as it goes: an
+// edge along x, turned a quarter round y, ends along z.
+TEST(Player, ATurningTrackTurnsWhatItHolds) {
+  sched::Schedule s = flat_cloth(1.0);
+  sched::Track t = drive(s, "edge.top", "throw", 0.0, 1.0);
+  t.turn = Eigen::Vector3d(0, std::numbers::pi / 2, 0);
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  for (int n : t.nodes) centre += s.garments[0].initial_positions[static_cast<size_t>(n)];
+  centre /= static_cast<double>(t.nodes.size());
+  t.waypoints = {centre + Eigen::Vector3d(0, 0.2, 0)};
+  s.tracks.push_back(t);
+  s.duration = 1.2;
+  const DrapeResult r = play_in_air(s);
+  const auto& p = r.garments[0].positions;
+  const Eigen::Vector3d a = p[static_cast<size_t>(t.nodes.front())], b = p[static_cast<size_t>(t.nodes.back())];
+  const Eigen::Vector3d a0 = s.garments[0].initial_positions[static_cast<size_t>(t.nodes.front())];
+  const Eigen::Vector3d b0 = s.garments[0].initial_positions[static_cast<size_t>(t.nodes.back())];
+  ASSERT_GT(std::abs((b0 - a0).x()), 0.5);
+  // Same length, now along z (a quarter turn about +y takes +x to -z).
+  EXPECT_NEAR((b - a).norm(), (b0 - a0).norm(), 1e-3);
+  EXPECT_NEAR((b - a).z(), -(b0 - a0).x(), 1e-3);
+  EXPECT_NEAR((b - a).x(), 0.0, 1e-3);
+  // Round the raised centre.
+  EXPECT_LT((0.5 * (a + b) - (centre + Eigen::Vector3d(0, 0.2, 0))).norm(), 1e-3);
+}
+
+// The turn goes through the schedule's JSON form and back.
+TEST(Player, ATurnSurvivesTheScheduleFile) {
+  sched::Schedule s = flat_cloth(1.0);
+  sched::Track t = drive(s, "edge.top", "throw", 0.0, 1.0);
+  t.turn = Eigen::Vector3d(0.1, 2.0, -0.3);
+  s.tracks.push_back(t);
+  std::string err;
+  auto back = sched::from_json(sched::to_json(s), &err);
+  ASSERT_TRUE(back) << err;
+  EXPECT_LT((back->tracks[0].turn - t.turn).norm(), 1e-9);
+  EXPECT_NE(sched::to_text(s).find("turn "), std::string::npos);
 }
 
 TEST(Player, UnreachableTargetIsReportedWithItsStatement) {

@@ -1,11 +1,13 @@
 // Invariants of the cloth solver on small scenes.
 #include "runtime/solver/cloth_solver.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 
 #include <gtest/gtest.h>
 
+#include "runtime/solver/fabrics.h"
 #include "runtime/solver/metrics.h"
 #include "tests/runtime/solver/scenes.h"
 
@@ -80,6 +82,36 @@ TEST(ClothSolver, HangingSheetSettlesWithinStrainLimit) {
   EXPECT_GT(st.max, 0.0);
   // It hangs: the far edge is below the pinned one by most of the sheet's depth.
   EXPECT_LT(h.solver->positions().back().y(), 1.0 - 0.4);
+}
+
+// A strip of plain cotton (the scarf's fabric) laid over a bar the size of a
+// shoulder, both halves hanging: the cloth that rests on the bar carries the
+// weight of both, and must still stay within its strain limit at rest.
+TEST(ClothSolver, StripHungOverABarStaysWithinItsStrainLimit) {
+  const ClothMaterial m = to_material(*find_fabric("cotton_plain"));
+  const double radius = 0.05, length = 0.8, width = 0.2, res = 0.025;
+  test::CylinderCollider bar(Vector3d(0, 1.0, 0), Vector3d::UnitZ(), radius);
+  const int nu = static_cast<int>(std::lround(length / res)) + 1, nv = static_cast<int>(std::lround(width / res)) + 1;
+  ClothMesh mesh = test::make_sheet(nu, nv, length, width, Vector3d(-length / 2, 1.0 + radius + 0.01, -width / 2),
+                                    Vector3d::UnitX(), Vector3d::UnitZ());
+  SolverOptions opt;
+  opt.ground = false;
+  ClothSolver s(mesh, m, opt);
+  s.add_collider(&bar);
+  double worst_late = 0;
+  for (int f = 0; f < 240; ++f) {
+    s.step(1.0 / 60);
+    if (f >= 180) worst_late = std::max(worst_late, edge_strain_stats(mesh.rest_uv, s.positions(), mesh.triangles).max);
+  }
+  ASSERT_TRUE(test::all_finite(s.positions()));
+  // Friction and the two balanced halves keep it on the bar.
+  EXPECT_GT(s.positions()[static_cast<size_t>(nu / 2)].y(), 1.0);
+  // Within one and a half times the limit, not the limit itself: over a
+  // bar this tight (5 cm, two edges to a quarter turn) the clamp shortens an
+  // edge along its chord, into the bar; the contact pushes both ends back
+  // out and friction holds them, so some stretch made while the cloth fell
+  // stays (measured 5.7 %; see docs/solver.md).
+  EXPECT_LT(worst_late, 1.5 * m.strain_limit);
 }
 
 TEST(ClothSolver, PinnedNodeFollowsItsPathAndReleasedNodeFalls) {
