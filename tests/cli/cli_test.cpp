@@ -1,6 +1,8 @@
 // End to end: the `drape` binary on the scarf example and on bad input.
 #include <gtest/gtest.h>
 
+#include <Eigen/Core>
+
 #include <array>
 #include <cstdio>
 #include <filesystem>
@@ -82,12 +84,11 @@ TEST(Cli, ScarfRunsEndToEnd) {
   EXPECT_TRUE(r["completed"].get<bool>());
   EXPECT_GT(r["substeps"].get<long long>(), 0);
   EXPECT_EQ(r["penetration"]["count"].get<int>(), 0);
-  // Issue 2's bar is a max edge strain under 10%; the solver ends the scarf
-  // near 16% where cloth catches at the shoulders (see the closing note), so
-  // this checks that nothing blew up: the mean stays near the limit.
+  // Issue 2's bar: no edge stretched more than 10 %.
   EXPECT_LT(r["strain"]["mean"].get<double>(), 0.05);
-  EXPECT_LT(r["strain"]["max"].get<double>(), 0.25);
-  EXPECT_GE(r["self_intersections"].get<int>(), 0);  // reported; see the note on self-contact in docs/solver.md
+  EXPECT_LT(r["strain"]["max"].get<double>(), 0.10);
+  EXPECT_EQ(r["strain"]["max_at_m"].size(), 3u);
+  EXPECT_EQ(r["self_intersections"].get<int>(), 0);
   for (const auto& e : r["expectations"]) EXPECT_TRUE(e["passed"].get<bool>()) << e.dump();
   EXPECT_GE(r["expectations"].size(), 4u);
   fs::remove_all(dir);
@@ -106,6 +107,48 @@ TEST(Cli, CompileEmitsTheScheduleWithItsTracks) {
   auto parsed = nlohmann::json::parse(j.out);
   EXPECT_EQ(parsed["tracks"].size(), 5u);
   EXPECT_EQ(parsed["garments"][0]["name"], "scarf");
+  // The tracks: nodes, times and targets, against the body's landmarks.
+  Result body = drape("body --json");
+  ASSERT_EQ(body.code, 0);
+  auto lm = nlohmann::json::parse(body.out)["landmarks"];
+  auto point = [&](const std::string& name) {
+    auto p = lm.at(name).at("point");
+    return Eigen::Vector3d(p[0].get<double>(), p[1].get<double>(), p[2].get<double>());
+  };
+  auto last = [](const nlohmann::json& t) {
+    auto w = t.at("waypoints").back();
+    return Eigen::Vector3d(w[0].get<double>(), w[1].get<double>(), w[2].get<double>());
+  };
+  // 1.25 m x 20 cm at 2.5 cm: 51 x 9 nodes; an end is one column of 9.
+  EXPECT_EQ(parsed["garments"][0]["initial_positions"].size(), 51u * 9u);
+  int throws = 0, pins = 0;
+  for (const auto& t : parsed["tracks"]) {
+    const std::string verb = t["verb"];
+    const bool left = t["nodes"][0].get<int>() == 0;
+    if (verb == "throw") {
+      ++throws;
+      EXPECT_EQ(t["nodes"].size(), 9u);
+      EXPECT_DOUBLE_EQ(t["start"].get<double>(), 0.0);
+      EXPECT_DOUBLE_EQ(t["end"].get<double>(), 2.0);
+      EXPECT_TRUE(t.contains("turn")) << "the end is turned over as it is thrown";
+      // Over the top of the shoulder, down onto the chest in front.
+      const Eigen::Vector3d top = point(left ? "shoulder.left.top" : "shoulder.right.top");
+      double highest = -1;
+      for (const auto& w : t["waypoints"]) highest = std::max(highest, w[1].get<double>());
+      EXPECT_GT(highest, top.y() + 0.05);
+      EXPECT_GT(last(t).z(), top.z() + 0.1);
+    } else if (verb == "pin") {
+      ++pins;
+      EXPECT_EQ(t["nodes"].size(), 9u);
+      EXPECT_DOUBLE_EQ(t["start"].get<double>(), 2.5);
+      EXPECT_DOUBLE_EQ(t["end"].get<double>(), 4.0);
+      EXPECT_TRUE(t["release"].is_null()) << "held to the end: " << t["release"].dump();
+      EXPECT_LT((last(t) - point(left ? "chest.left" : "chest.right")).norm(), 0.02);
+    }
+  }
+  EXPECT_EQ(throws, 2);
+  EXPECT_EQ(pins, 2);
+  EXPECT_DOUBLE_EQ(parsed["duration"].get<double>(), 8.5);  // 4 s of hands, 0.5 s between, settle 3 s, 1 s to rest
 }
 
 TEST(Cli, ScriptErrorsExitOneWithTheirPlace) {

@@ -60,6 +60,65 @@ TEST(Parse, DesignCardOneLiner) {
   EXPECT_EQ(slice(text, thr.span), "throw over shoulder.left release after pass");
 }
 
+// The first example, as a dresser would read it: a style, two parameters,
+// the garment and its properties, the start, two pairs of actions done
+// together, a settle and the expectations.
+TEST(Parse, TheScarfExample) {
+  const std::string text = read_file(std::filesystem::path(source_dir()) / "examples" / "scarf.drape");
+  Parsed p = parse_text(text, "examples/scarf.drape");
+  ASSERT_EQ(p.errors, 0u) << p.diagnostics;
+  const auto& st = p.tree.statements;
+  ASSERT_EQ(st.size(), 10u);
+  EXPECT_EQ(std::get<ast::StyleDecl>(st[0].node).name.text, "scarf");
+  EXPECT_EQ(std::get<ast::StyleDecl>(st[0].node).title->value, "A scarf over both shoulders");
+  const auto& length = std::get<ast::ParamDecl>(st[1].node);
+  EXPECT_EQ(length.name.text, "length");
+  EXPECT_EQ(slice(text, length.default_value->span), "1.25 m");
+  EXPECT_EQ(std::get<ast::ParamDecl>(st[2].node).name.text, "breadth");
+  const auto& g = std::get<ast::GarmentDecl>(st[3].node);
+  EXPECT_EQ(g.name.text, "scarf");
+  EXPECT_EQ(slice(text, g.pattern->span), "rectangle(length, breadth)");
+  ASSERT_EQ(g.props.size(), 3u);
+  EXPECT_EQ(g.props[0].key.text, "material");
+  EXPECT_EQ(g.props[1].key.text, "color");
+  EXPECT_EQ(g.props[2].key.text, "resolution");
+  EXPECT_EQ(slice(text, g.props[2].value->span), "2.5 cm");
+  const auto& place = std::get<ast::Action>(st[4].node);
+  EXPECT_EQ(place.verb, ast::Verb::Place);
+  EXPECT_EQ(slice(text, place.clauses.at(0).value->span), "neck.back");
+  EXPECT_FALSE(st[4].leading.empty()) << "the start has its comment";
+  // Both ends thrown over the tops of the shoulders at once, then pinned.
+  const auto& throws = std::get<ast::Together>(st[5].node);
+  ASSERT_EQ(throws.body.size(), 2u);
+  for (size_t i = 0; i < 2; ++i) {
+    const auto& a = std::get<ast::Action>(throws.body[i].node);
+    EXPECT_EQ(a.verb, ast::Verb::Throw);
+    const std::string side = i == 0 ? "left" : "right";
+    EXPECT_EQ(slice(text, a.subject->span), "scarf.end." + side);
+    ASSERT_EQ(a.clauses.size(), 2u);
+    EXPECT_EQ(a.clauses[0].keyword.text, "over");
+    EXPECT_EQ(slice(text, a.clauses[0].value->span), "shoulder." + side + ".top");
+    EXPECT_EQ(slice(text, a.clauses[1].value->span), "2 s");
+  }
+  const auto& pins = std::get<ast::Together>(st[6].node);
+  ASSERT_EQ(pins.body.size(), 2u);
+  for (size_t i = 0; i < 2; ++i) {
+    const auto& a = std::get<ast::Action>(pins.body[i].node);
+    EXPECT_EQ(a.verb, ast::Verb::Pin);
+    EXPECT_EQ(a.clauses.at(0).keyword.text, "to");
+    EXPECT_EQ(slice(text, a.clauses[0].value->span), i == 0 ? "chest.left" : "chest.right");
+  }
+  const auto& settle = std::get<ast::Action>(st[7].node);
+  EXPECT_EQ(settle.verb, ast::Verb::Settle);
+  EXPECT_EQ(slice(text, settle.subject->span), "3 s");
+  const auto& covers = std::get<ast::ExpectDecl>(st[8].node);
+  EXPECT_EQ(covers.kind.text, "covers");
+  EXPECT_EQ(covers.targets.size(), 3u);
+  const auto& above = std::get<ast::ExpectDecl>(st[9].node);
+  EXPECT_EQ(above.kind.text, "above");
+  EXPECT_EQ(slice(text, above.subject->span), "scarf");
+}
+
 TEST(Parse, SpansAreExact) {
   std::string text = "select P_H = toga.node(along: toga.edge.straight,\n    distance: body.shoulder_width + 12cm)\n";
   Parsed p = parse_text(text);
