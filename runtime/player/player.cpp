@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <limits>
 #include <map>
 #include <tuple>
 
@@ -419,6 +420,10 @@ nlohmann::json report_json(const DrapeResult& r, const sched::Schedule& s) {
                 {"limit", r.strain_limit},
                 {"max_at_m", {r.strain_max_at.x(), r.strain_max_at.y(), r.strain_max_at.z()}}};
   j["penetration"] = {{"count", r.penetration_count}, {"max_depth_m", r.penetration_max_depth}};
+  double lowest = std::numeric_limits<double>::infinity();
+  for (const auto& g : r.garments)
+    for (const auto& p : g.positions) lowest = std::min(lowest, p.y());
+  j["lowest_y_m"] = std::isfinite(lowest) ? nlohmann::json(lowest) : nlohmann::json(nullptr);
   j["self_intersections"] = r.self_intersections;
   j["kinetic_energy_end"] = r.kinetic_energy_end;
   j["expectations"] = nlohmann::json::array();

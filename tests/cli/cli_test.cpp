@@ -83,7 +83,8 @@ TEST(Cli, ScarfRunsEndToEnd) {
   nlohmann::json r = nlohmann::json::parse(in);
   EXPECT_TRUE(r["completed"].get<bool>());
   EXPECT_GT(r["substeps"].get<long long>(), 0);
-  EXPECT_EQ(r["penetration"]["count"].get<int>(), 0);
+  EXPECT_EQ(r["penetration"]["count"].get<int>(), 0);  // none deeper in the body than the cloth is thick
+  EXPECT_GT(r["lowest_y_m"].get<double>(), 0.0);         // none below the ground
   // Issue 2's bar: no edge stretched more than 10 %.
   EXPECT_LT(r["strain"]["mean"].get<double>(), 0.05);
   EXPECT_LT(r["strain"]["max"].get<double>(), 0.10);
