@@ -33,11 +33,13 @@ std::string read(const fs::path& p) {
 
 int main(int argc, char** argv) {
   const int runs = argc > 1 ? std::max(1, std::atoi(argv[1])) : 7;
+  const std::string only = argc > 2 ? argv[2] : "";  // time only the scripts whose path contains this
   const fs::path root = DRAPE_SOURCE_DIR;
   std::vector<fs::path> scripts;
   for (const char* dir : {"stdlib", "examples"})
     for (const auto& e : fs::directory_iterator(root / dir))
-      if (e.path().extension() == ".drape") scripts.push_back(e.path());
+      if (e.path().extension() == ".drape" && e.path().string().find(only) != std::string::npos)
+        scripts.push_back(e.path());
   std::sort(scripts.begin(), scripts.end());
 
   drape::runtime::BodyLibrary bodies;

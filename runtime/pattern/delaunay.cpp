@@ -99,7 +99,8 @@ class Triangulation {
     int t = *hint;
     int on_edge = -1;
     if (!locate(p, &t, &on_edge)) return false;
-    std::vector<std::pair<int, int>> stack;
+    std::vector<std::pair<int, int>>& stack = stack_;  // reused: one insert per point
+    stack.clear();
     if (on_edge < 0) {
       split_triangle(t, p, &stack);
     } else {
@@ -112,10 +113,19 @@ class Triangulation {
   }
 
   // Flips every non-Delaunay edge until none is left (after nodes moved).
-  void make_delaunay() {
+  // With `seeds`, only the edges of those triangles are checked first (the
+  // ones a move can have made illegal); flips spread from there.
+  void make_delaunay(const std::vector<int>* seeds = nullptr) {
     std::vector<std::pair<int, int>> stack;
-    for (int t = 0; t < static_cast<int>(t_.size()); ++t)
-      for (int k = 0; k < 3; ++k) stack.push_back({t, k});
+    if (seeds) {
+      stack.reserve(seeds->size() * 3);
+      for (int t : *seeds)
+        for (int k = 0; k < 3; ++k) stack.push_back({t, k});
+    } else {
+      stack.reserve(t_.size() * 3);
+      for (int t = 0; t < static_cast<int>(t_.size()); ++t)
+        for (int k = 0; k < 3; ++k) stack.push_back({t, k});
+    }
     size_t budget = 200 * t_.size() + 1000;  // Lawson terminates; this only guards rounding
     while (!stack.empty() && budget-- > 0) {
       auto [t, k] = stack.back();
@@ -234,6 +244,7 @@ class Triangulation {
 
   std::vector<Vec2>& p_;
   std::vector<Tri> t_;
+  std::vector<std::pair<int, int>> stack_;
 };
 
 }  // namespace
@@ -280,39 +291,64 @@ DelaunayResult delaunay_convex(const DelaunayInput& input) {
     std::vector<char> movable(static_cast<size_t>(np), 1);
     for (int i = 0; i < nb; ++i) movable[static_cast<size_t>(i)] = 0;
     for (int f : input.fixed) movable[static_cast<size_t>(f)] = 0;
+    // One-ring sums and incident triangles, as flat arrays (offsets into
+    // one list), refilled each sweep: the flips change the triangles.
+    std::vector<Vec2> sum(static_cast<size_t>(np));
+    std::vector<int> count(static_cast<size_t>(np)), first(static_cast<size_t>(np) + 1), incident;
+    std::vector<int> moved_tris;
+    std::vector<char> touched;
     for (int sweep = 0; sweep < input.smoothing_sweeps; ++sweep) {
-      // One-ring sums and incident triangles from the current triangulation.
-      std::vector<Vec2> sum(static_cast<size_t>(np), Vec2::Zero());
-      std::vector<int> count(static_cast<size_t>(np), 0);
-      std::vector<std::vector<int>> incident(static_cast<size_t>(np));
       const auto& ts = tri.tris();
-      for (int t = 0; t < static_cast<int>(ts.size()); ++t) {
+      std::fill(sum.begin(), sum.end(), Vec2::Zero());
+      std::fill(count.begin(), count.end(), 0);
+      std::fill(first.begin(), first.end(), 0);
+      for (const auto& t : ts)
         for (int k = 0; k < 3; ++k) {
-          const int a = ts[t].v[k], b = ts[t].v[(k + 1) % 3];
-          incident[static_cast<size_t>(a)].push_back(t);
+          const int a = t.v[k], b = t.v[(k + 1) % 3];
+          ++first[static_cast<size_t>(a) + 1];
           // Each interior edge is seen twice (once per side): fine for a mean.
           sum[static_cast<size_t>(a)] += pts[static_cast<size_t>(b)];
           sum[static_cast<size_t>(b)] += pts[static_cast<size_t>(a)];
           count[static_cast<size_t>(a)] += 1;
           count[static_cast<size_t>(b)] += 1;
         }
+      for (int i = 0; i < np; ++i) first[static_cast<size_t>(i) + 1] += first[static_cast<size_t>(i)];
+      incident.resize(static_cast<size_t>(first[static_cast<size_t>(np)]));
+      {
+        std::vector<int> fill(first.begin(), first.end() - 1);
+        for (int t = 0; t < static_cast<int>(ts.size()); ++t)
+          for (int k = 0; k < 3; ++k) incident[static_cast<size_t>(fill[static_cast<size_t>(ts[t].v[k])]++)] = t;
       }
+      touched.assign(ts.size(), 0);
+      moved_tris.clear();
       for (int i = nb; i < np; ++i) {
         const auto si = static_cast<size_t>(i);
         if (!movable[si] || count[si] == 0) continue;
         const Vec2 old = pts[si];
         pts[si] = sum[si] / count[si];
         // Keep the move only if no incident triangle flips over.
-        for (int t : incident[si]) {
-          const auto& v = ts[static_cast<size_t>(t)].v;
+        bool kept = true;
+        for (int q = first[si]; q < first[si + 1]; ++q) {
+          const auto& v = ts[static_cast<size_t>(incident[static_cast<size_t>(q)])].v;
           if (orient(pts[static_cast<size_t>(v[0])], pts[static_cast<size_t>(v[1])],
                      pts[static_cast<size_t>(v[2])]) <= 0) {
             pts[si] = old;
+            kept = false;
             break;
           }
         }
+        if (!kept) continue;
+        for (int q = first[si]; q < first[si + 1]; ++q) {
+          const int t = incident[static_cast<size_t>(q)];
+          if (!touched[static_cast<size_t>(t)]) {
+            touched[static_cast<size_t>(t)] = 1;
+            moved_tris.push_back(t);
+          }
+        }
       }
-      tri.make_delaunay();
+      // Only triangles round a moved point can have become non-Delaunay
+      // (their edges and the edges across from them: the flips spread).
+      tri.make_delaunay(&moved_tris);
     }
   }
 
