@@ -18,7 +18,8 @@ nlohmann::json describe_body_json(const Body& body) {
   j["human"] = body.is_human();
   j["warnings"] = body.warnings();
   nlohmann::json m = nlohmann::json::object();
-  for (const auto& n : body.measurement_names()) m[n] = round_mm(*body.measurement(n));
+  // As a script writes them: `body.shoulder_width`.
+  for (const auto& n : body.measurement_names()) m["body." + n] = round_mm(*body.measurement(n));
   j["measurements"] = m;
   nlohmann::json l = nlohmann::json::object();
   for (const auto& n : body.landmark_names()) {

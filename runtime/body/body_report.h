@@ -7,7 +7,7 @@
 
 namespace drape::runtime {
 
-// {"description", "human", "warnings": [...], "measurements": {name: metres},
+// {"description", "human", "warnings": [...], "measurements": {"body.NAME": metres},
 //  "landmarks": {name: {"kind": "point"|"ring"|"chain", "point": [x,y,z],
 //  "normal": [...], ring: "center", "radius_x", "radius_z"; chain: "chain",
 //  "radius"}}, "joints": [{"name", "position", "parent"}], "mesh":

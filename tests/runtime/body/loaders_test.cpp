@@ -220,7 +220,8 @@ TEST(ReportTest, JsonUsesTheLanguageNames) {
   ASSERT_NE(b, nullptr);
   nlohmann::json j = describe_body_json(*b);
   EXPECT_TRUE(j["human"].get<bool>());
-  EXPECT_NEAR(j["measurements"]["height"].get<double>(), 1.69, 0.01);
+  EXPECT_NEAR(j["measurements"]["body.height"].get<double>(), 1.69, 0.01);
+  EXPECT_FALSE(j["measurements"].contains("height"));
   EXPECT_EQ(j["landmarks"]["waist"]["kind"], "ring");
   EXPECT_EQ(j["landmarks"]["left_arm"]["chain"].size(), 4u);
   EXPECT_EQ(j["landmarks"]["shoulder.left"]["point"].size(), 3u);
