@@ -294,6 +294,15 @@ class Compiler {
   std::set<std::string> used_overrides_;
   std::set<std::string> loaded_uses_;
   int use_depth_ = 0;
+  // `use NAME with P = V`: the values set for the file being brought in,
+  // evaluated where the `use` is written.
+  struct UseValue {
+    Value value;
+    const ast::UseSetting* setting;
+    const SourceFile* file;
+    bool matched = false;
+  };
+  std::map<std::string, UseValue>* use_values_ = nullptr;
   bool materials_loaded_ = false;
   sched::Schedule out_;
 };
@@ -1128,7 +1137,13 @@ void Compiler::load_use(const ast::UseDecl& u, Span span, const SourceFile& f) {
     auto slash = f.path().find_last_of('/');
     if (slash != std::string::npos) path = f.path().substr(0, slash + 1) + path;
   }
-  if (loaded_uses_.count(path)) return;
+  if (loaded_uses_.count(path)) {
+    if (!u.settings.empty())
+      diags_.error(&f, u.settings.front().span, "D0205",
+                   fmt::format("`{}` is already brought in: its parameters are set where it is first used", u.target))
+          .help("put all the settings on the first `use`");
+    return;
+  }
   loaded_uses_.insert(path);
   if (u.target == "materials") materials_loaded_ = true;
   std::optional<std::string> text = opt_.read_file ? opt_.read_file(path) : std::nullopt;
@@ -1144,6 +1159,19 @@ void Compiler::load_use(const ast::UseDecl& u, Span span, const SourceFile& f) {
   auto src = std::make_shared<const SourceFile>(u.is_path ? u.target : "stdlib/" + u.target + ".drape", *text);
   const SourceFile* kept = diags_.keep(src);
   ast::File used = lang::Parse(*kept, diags_);
+  // The values `with` sets, evaluated here, in the using file.
+  std::map<std::string, UseValue> values;
+  for (const auto& s : u.settings) {
+    if (values.count(s.name.text)) {
+      diags_.error(&f, s.name.span, "D0205", fmt::format("`{}` is set twice", s.name.text))
+          .help("set each parameter once");
+      continue;
+    }
+    Value v = eval(*s.value, f);
+    if (v.ok()) values[s.name.text] = UseValue{v, &s, &f};
+  }
+  std::map<std::string, UseValue>* outer = use_values_;
+  use_values_ = &values;
   ++use_depth_;
   for (const auto& st : used.statements) {
     // A used file brings its declarations; its actions belong to it alone
@@ -1154,6 +1182,19 @@ void Compiler::load_use(const ast::UseDecl& u, Span span, const SourceFile& f) {
     if (auto* e = std::get_if<ast::ExpectDecl>(&st.node)) expect(*e, st.span, *kept);
   }
   --use_depth_;
+  use_values_ = outer;
+  // Settings that named no parameter of the file.
+  std::vector<std::string> params;
+  for (const auto& st : used.statements)
+    if (auto* p = std::get_if<ast::ParamDecl>(&st.node)) params.push_back(p->name.text);
+  for (const auto& [name, uv] : values) {
+    if (uv.matched || std::find(params.begin(), params.end(), name) != params.end()) continue;
+    auto& d = diags_.error(&f, uv.setting->name.span, "D0209",
+                           fmt::format("`{}` has no parameter `{}`", u.target, name));
+    if (auto s = did_you_mean(name, params); !s.empty()) d.help(s);
+    d.note(params.empty() ? fmt::format("`{}` declares no parameters", u.target)
+                          : fmt::format("its parameters are {}", list_names(params)));
+  }
 }
 
 void Compiler::setup_body(const ast::File& file, const SourceFile& f) {
@@ -1396,6 +1437,23 @@ void Compiler::declare(const ast::Statement& st, const SourceFile& f) {
   } else if (auto* p = std::get_if<ast::ParamDecl>(&st.node)) {
     Value v = eval(*p->default_value, f);
     if (!v.ok()) return;
+    // `use FILE with NAME = VALUE` replaces the default of FILE's parameter.
+    if (use_values_) {
+      if (auto it = use_values_->find(p->name.text); it != use_values_->end()) {
+        UseValue& uv = it->second;
+        uv.matched = true;
+        const Value& sv = uv.value;
+        if (sv.kind != v.kind || (v.kind == Value::Kind::Quantity && !(sv.quantity.dim == v.quantity.dim))) {
+          diags_.error(uv.file, uv.setting->value->span, "D0304",
+                       fmt::format("`{}` is set to {}, but it is {}", p->name.text, describe_value(sv), describe_value(v)))
+              .note_at(&f, p->default_value->span, "the parameter is declared here");
+        } else {
+          Value set = sv;
+          set.span = v.span;
+          v = set;
+        }
+      }
+    }
     // `--set NAME=VALUE` replaces the default, checked like source.
     for (const auto& o : opt_.overrides) {
       if (o.name != p->name.text) continue;

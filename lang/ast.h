@@ -117,11 +117,18 @@ struct LetDecl {
   ExprPtr value;
 };
 
-// `use materials` (a stdlib file by name) or `use "my_materials.drape"`.
+// `use materials` (a stdlib file by name) or `use "my_materials.drape"`;
+// `use lungi with length = 2.2 m` sets parameters of the file it brings in.
+struct UseSetting {
+  Ident name;
+  ExprPtr value;
+  Span span;  // `length = 2.2 m`
+};
 struct UseDecl {
   std::string target;
   bool is_path = false;  // true when written as a string
   Span target_span;
+  std::vector<UseSetting> settings;
 };
 
 // `body preset(slim)`, `body sphere(radius: 0.4 m)`: what the drape is put on.

@@ -149,6 +149,10 @@ class Dumper {
             expr(d + 1, *n.value);
           } else if constexpr (std::is_same_v<T, ast::UseDecl>) {
             line(d, fmt::format("use {}{}", n.is_path ? quoted(n.target) : n.target, at(n.target_span)));
+            for (const auto& u : n.settings) {
+              line(d + 1, fmt::format("with {}{}", id(u.name), at(u.span)));
+              expr(d + 2, *u.value);
+            }
           } else if constexpr (std::is_same_v<T, ast::BodyDecl>) {
             line(d, "body");
             expr(d + 1, *n.value);

@@ -225,6 +225,12 @@ class Formatter {
             } else {
               out += n.target;
             }
+            for (size_t i = 0; i < n.settings.size(); ++i) {
+              out += i == 0 ? " with " : ", ";
+              out += n.settings[i].name.text;
+              out += " = ";
+              append_expr(out, *n.settings[i].value);
+            }
             end_line(s.trailing);
           } else if constexpr (std::is_same_v<T, ast::BodyDecl>) {
             out += "body ";

@@ -55,6 +55,7 @@ struct material_k : failure {};
 struct garment_k : failure {};
 struct select_k : failure {};
 struct body_k : failure {};
+struct use_k : failure {};  // the settings after `use NAME with`
 template <typename K>
 struct missing_name : failure {};
 template <typename K>
@@ -179,6 +180,7 @@ DRAPE_KEYWORD(free);
 DRAPE_KEYWORD(legs);
 DRAPE_KEYWORD(after);
 DRAPE_KEYWORD(least);
+DRAPE_KEYWORD(with);
 DRAPE_KEYWORD(covers);
 DRAPE_KEYWORD(bare);
 DRAPE_KEYWORD(wraps);
@@ -321,9 +323,14 @@ struct style_decl : seq<kw_style, ws, expect_or<style_name, missing_name<style_k
 struct param_decl : seq<kw_param, named_value<param_k>, opt<ws, string_lit>> {};
 // `let reach = body.shoulder_width + 10 cm`
 struct let_decl : seq<kw_let, named_value<let_k>> {};
-// `use materials`, `use "my_materials.drape"`
+// `use materials`, `use "my_materials.drape"`, and a base style with some
+// of its parameters set: `use lungi with length = 2.2 m, breadth = 1.1 m`.
 struct use_name : name_word {};
-struct use_decl : seq<kw_use, ws, expect_or<sor<string_lit, use_name>, missing_use_target>> {};
+struct use_setting : seq<expect_or<decl_name, missing_name<use_k>>, ws, expect_or<equals, missing_equals<use_k>>, ws,
+                         expect_or<expr, missing_value<use_k>>> {};
+struct use_with : seq<kw_with, ws, use_setting, star<ws, one<','>, ws, use_setting>> {};
+struct use_decl
+    : seq<kw_use, ws, expect_or<sor<string_lit, use_name>, missing_use_target>, opt<ws, use_with>> {};
 // `body sphere(radius: 0.4 m)`
 struct body_decl : seq<kw_body, not_at<one<'.'>>, ws, expect_or<expr, missing_value<body_k>>> {};
 // `material wool = fabric(density: 380 g/m2)`
@@ -387,7 +394,7 @@ template <typename Rule>
 using Selector = parse_tree::selector<
     Rule,
     parse_tree::store_content::on<verb, clause_word, decl_name, style_name, then_line, use_name, name_first, name_part, arg_name,
-                                  prop_key, number_text, unit, string_lit, colour_lit, sign, mul_op, add_op, amp_op,
+                                  prop_key, number_text, unit, string_lit, colour_lit, sign, mul_op, add_op, amp_op, use_setting,
                                   expect_kind, style_decl, param_decl, let_decl, use_decl, body_decl, material_decl,
                                   garment_decl, select_decl, together_open, expect_decl, at_least, value_clause,
                                   leaving_clause, between_clause, release_clause, single_action, action_chain,

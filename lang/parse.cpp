@@ -84,6 +84,12 @@ struct kind_text<g::body_k> {
   static constexpr const char* example = "body sphere(radius: 0.4 m)";
 };
 
+template <>
+struct kind_text<g::use_k> {
+  static constexpr const char* word = "with";
+  static constexpr const char* example = "use lungi with length = 2.2 m, breadth = 1.1 m";
+};
+
 template <typename K>
 struct error_text<g::missing_name<K>> {
   static ErrorText get() {
@@ -104,6 +110,14 @@ struct error_text<g::missing_value<K>> {
     const char* after = std::string_view(kind_text<K>::word) == "body" ? "`body`" : "`=`";
     return {"D0106", fmt::format("expected a value after {}, found {{found}}", after),
             fmt::format("for example: {}", kind_text<K>::example)};
+  }
+};
+
+template <>
+struct error_text<g::missing_equals<g::use_k>> {
+  static ErrorText get() {
+    return {"D0105", "expected `=` after the parameter's name, found {found}",
+            fmt::format("for example: {}", kind_text<g::use_k>::example)};
   }
 };
 
@@ -1050,6 +1064,14 @@ class Parser {
       d.is_path = t.is_type<g::string_lit>();
       d.target = d.is_path ? unescape(t.string_view()) : std::string(t.string_view());
       d.target_span = node_span(t);
+      for (size_t i = 1; i < n.children.size(); ++i) {
+        const Node& c = *n.children[i];
+        ast::UseSetting u;
+        u.name = ident(*c.children.at(0));
+        u.value = expr_child(c, 1);
+        u.span = node_span(c);
+        d.settings.push_back(std::move(u));
+      }
       st.node = std::move(d);
     } else if (n.is_type<g::body_decl>()) {
       st.node = ast::BodyDecl{expr_child(n, 0)};
