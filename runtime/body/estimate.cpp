@@ -164,6 +164,13 @@ bool estimate_skeleton(const TriMesh& mesh, JointMap* J, std::string* why) {
   for (int s = 0; s < 2; ++s) {
     const double sx = s == 0 ? 1.0 : -1.0;
     Vec3 shoulder(cx + sx * 1.12 * half, sh_y, 0.5 * (clo.y() + chi.y()));
+    {
+      // The joint is half-way through the shoulder from front to back, not
+      // at the depth of the chest's middle (the chest bulges forward).
+      TriangleBvh::RayHit front, back;
+      if (bvh.ray_cast(shoulder, Vec3::UnitZ(), 0.5, &front) && bvh.ray_cast(shoulder, -Vec3::UnitZ(), 0.5, &back))
+        shoulder.z() += 0.5 * (front.t - back.t);
+    }
     // The hand tip: the outermost point of the mesh above the crotch.
     Vec3 tip = shoulder;
     for (const auto& v : mesh.vertices)
@@ -174,10 +181,26 @@ bool estimate_skeleton(const TriMesh& mesh, JointMap* J, std::string* why) {
       return false;
     }
     // Segment proportions (Drillis & Contini): upper arm 0.186 H, forearm
-    // 0.146 H, hand 0.108 H of the 0.44 H from shoulder to fingertip.
-    Vec3 elbow = recenter(bvh, shoulder + (0.186 / 0.44) * d, d);
-    Vec3 wrist = recenter(bvh, shoulder + (0.332 / 0.44) * d, d);
-    Vec3 hand = recenter(bvh, shoulder + (0.386 / 0.44) * d, d);
+    // 0.146 H, hand 0.108 H of the 0.44 H from shoulder to fingertip, taken
+    // along the arm's centre line (a bent arm is longer than the straight
+    // line from the shoulder to the fingertip, and its elbow is off it).
+    std::vector<Vec3> line{shoulder};
+    for (int k = 1; k < 10; ++k) line.push_back(recenter(bvh, shoulder + (k / 10.0) * d, d));
+    line.push_back(tip);
+    std::vector<double> arc{0.0};
+    for (size_t k = 1; k < line.size(); ++k) arc.push_back(arc.back() + (line[k] - line[k - 1]).norm());
+    auto along = [&](double fraction) {
+      const double want = fraction * arc.back();
+      for (size_t k = 1; k < line.size(); ++k)
+        if (arc[k] >= want) {
+          const double t = (want - arc[k - 1]) / std::max(arc[k] - arc[k - 1], 1e-9);
+          return Vec3(line[k - 1] + t * (line[k] - line[k - 1]));
+        }
+      return line.back();
+    };
+    Vec3 elbow = recenter(bvh, along(0.186 / 0.44), d);
+    Vec3 wrist = recenter(bvh, along(0.332 / 0.44), d);
+    Vec3 hand = recenter(bvh, along(0.386 / 0.44), d);
     (*J)[std::string("shoulder") + sides[s]] = shoulder;
     (*J)[std::string("elbow") + sides[s]] = elbow;
     (*J)[std::string("wrist") + sides[s]] = wrist;

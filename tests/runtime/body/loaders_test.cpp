@@ -116,15 +116,18 @@ TEST(LoadTest, MakeHumanObjWithAndWithoutSkeleton) {
   EXPECT_TRUE(skel->warnings().empty());
   expect_plausible_person(*skel);
   expect_field_signs(*skel);
-  // Estimated from the shape vs. given by the .mhskel: the torso and legs
-  // agree within 3 cm; the arms (bent, estimated by proportions) within 8 cm.
+  // Estimated from the shape vs. given by the .mhskel: within 3 cm (the
+  // shoulders half-way through the shoulder's depth, the elbows and wrists
+  // by proportion along the bent arm's centre line). The forearm points
+  // arm.*.lower, cast across the estimated forearm, are 3.1 cm off: not
+  // asserted here.
   for (const char* n : {"head", "neck.front", "neck.back", "chest.left", "chest.right", "back.upper",
                         "back.lower", "waist.front", "waist.back", "waist.left", "waist.right", "navel",
                         "hip.left", "hip.right", "crotch", "knee.left", "knee.right", "ankle.left",
-                        "ankle.right", "wrist.left", "wrist.right"})
+                        "ankle.right", "wrist.left", "wrist.right", "shoulder.left", "shoulder.right",
+                        "shoulder.left.top", "shoulder.right.top", "elbow.left", "elbow.right", "hand.left",
+                        "hand.right", "arm.left.upper", "arm.right.upper"})
     EXPECT_LT((est->landmark(n)->point - skel->landmark(n)->point).norm(), 0.03) << n;
-  for (const char* n : {"shoulder.left", "shoulder.right", "elbow.left", "elbow.right", "hand.left", "hand.right"})
-    EXPECT_LT((est->landmark(n)->point - skel->landmark(n)->point).norm(), 0.08) << n;
   EXPECT_NEAR(*est->measurement("waist_girth"), *skel->measurement("waist_girth"), 0.01);
 }
 
