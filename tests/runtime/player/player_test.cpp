@@ -71,34 +71,24 @@ sched::Track drive(const sched::Schedule& s, const std::string& name, const std:
 }
 
 // Plays `s` on a far-away body (the cloth hangs in the air).
-DrapeResult play_in_air(const sched::Schedule& s) {
+::testing::AssertionResult play_in_air(const sched::Schedule& s, DrapeResult* r, const PlayOptions& po = {}) {
   Sphere far_away(Eigen::Vector3d(0, -10, 0), 0.1);
   PatternLibrary lib;
-  DrapeResult r;
   std::string err;
-  EXPECT_TRUE(Play(s, far_away, lib, PlayOptions{}, &r, &err)) << err;
-  return r;
+  if (Play(s, far_away, lib, po, r, &err)) return ::testing::AssertionSuccess();
+  return ::testing::AssertionFailure() << err;
 }
 
 TEST(Player, DrivenNodesFollowTheirPathAndHold) {
   sched::Schedule s = flat_cloth(1.0);
-  sched::Track t;
-  t.id = 1;
-  t.garment = "cloth";
-  t.nodes = part(s, "corner.top_left");
-  t.start = 0.2;
-  t.end = 1.2;
+  sched::Track t = drive(s, "corner.top_left", "pin", 0.2, 1.2);
   t.waypoints = {Eigen::Vector3d(-0.3, 1.4, -0.3)};
-  t.verb = "pin";
   s.tracks.push_back(t);
   s.duration = 2.0;
-  Sphere far_away(Eigen::Vector3d(0, -10, 0), 0.1);
-  PatternLibrary lib;
   DrapeResult r;
-  std::string err;
   PlayOptions po;
   po.threads = 1;
-  ASSERT_TRUE(Play(s, far_away, lib, po, &r, &err)) << err;
+  ASSERT_TRUE(play_in_air(s, &r, po));
   const auto& p = r.garments[0].positions[static_cast<size_t>(t.nodes[0])];
   EXPECT_NEAR((p - Eigen::Vector3d(-0.3, 1.4, -0.3)).norm(), 0.0, 1e-3);
   for (const auto& q : r.garments[0].positions) EXPECT_TRUE(q.allFinite());
@@ -108,23 +98,14 @@ TEST(Player, DrivenNodesFollowTheirPathAndHold) {
 
 TEST(Player, ReleasedNodesFall) {
   sched::Schedule s = flat_cloth(1.0);
-  sched::Track t;
-  t.id = 1;
-  t.garment = "cloth";
-  t.nodes = part(s, "edge.top");
-  t.start = 0;
-  t.end = 0.1;
+  sched::Track t = drive(s, "edge.top", "pin", 0, 0.1);
   t.release = 0.5;
   t.release_fade = 0.1;
   t.waypoints = {Eigen::Vector3d(0, 1.0, -0.3)};
-  t.verb = "pin";
   s.tracks.push_back(t);
   s.duration = 1.2;
-  Sphere far_away(Eigen::Vector3d(0, -10, 0), 0.1);
-  PatternLibrary lib;
   DrapeResult r;
-  std::string err;
-  ASSERT_TRUE(Play(s, far_away, lib, PlayOptions{}, &r, &err)) << err;
+  ASSERT_TRUE(play_in_air(s, &r));
   // Held for 0.5 s then free for about 0.6 s: it has fallen well below where it was held.
   for (int n : t.nodes) EXPECT_LT(r.garments[0].positions[static_cast<size_t>(n)].y(), 0.5);
 }
@@ -158,7 +139,8 @@ TEST(Player, ATurningTrackTurnsWhatItHolds) {
   t.waypoints = {centre + Eigen::Vector3d(0, 0.2, 0)};
   s.tracks.push_back(t);
   s.duration = 1.2;
-  const DrapeResult r = play_in_air(s);
+  DrapeResult r;
+  ASSERT_TRUE(play_in_air(s, &r));
   const auto& p = r.garments[0].positions;
   const Eigen::Vector3d a = p[static_cast<size_t>(t.nodes.front())], b = p[static_cast<size_t>(t.nodes.back())];
   const Eigen::Vector3d a0 = s.garments[0].initial_positions[static_cast<size_t>(t.nodes.front())];
@@ -189,23 +171,14 @@ TEST(Player, UnreachableTargetIsReportedWithItsStatement) {
   sched::Schedule s = flat_cloth(1.0);
   // Pull two opposite corners 3 m apart: the cloth would have to tear.
   for (auto [corner, x] : {std::pair{"corner.top_left", -1.5}, std::pair{"corner.bottom_right", 1.5}}) {
-    sched::Track t;
-    t.id = static_cast<int>(s.tracks.size()) + 1;
-    t.garment = "cloth";
-    t.nodes = part(s, corner);
-    t.start = 0;
-    t.end = 0.3;
+    sched::Track t = drive(s, corner, "pin", 0, 0.3);
     t.waypoints = {Eigen::Vector3d(x, 1.0, 0)};
-    t.verb = "pin";
     t.source = {"tear.drape", 3 + t.id, 1, "pin ..."};
     s.tracks.push_back(t);
   }
   s.duration = 0.7;
-  Sphere far_away(Eigen::Vector3d(0, -10, 0), 0.1);
-  PatternLibrary lib;
   DrapeResult r;
-  std::string err;
-  ASSERT_TRUE(Play(s, far_away, lib, PlayOptions{}, &r, &err)) << err;
+  ASSERT_TRUE(play_in_air(s, &r));
   ASSERT_FALSE(r.problems.empty());
   EXPECT_EQ(r.problems[0].source.file, "tear.drape");
   EXPECT_NE(r.problems[0].message.find("farther than the cloth can reach"), std::string::npos) << r.problems[0].message;
@@ -217,13 +190,7 @@ TEST(Player, HandsGiveRatherThanStretchTheCloth) {
   // while the cloth at them is taut, so the cloth stays near its strain
   // limit instead of being pulled as long as the target asks.
   sched::Schedule s = flat_cloth(1.0);
-  sched::Track hold;
-  hold.id = 1;
-  hold.garment = "cloth";
-  hold.nodes = part(s, "edge.left");
-  hold.from_current = true;
-  hold.keep_shape = true;
-  hold.verb = "pin";
+  sched::Track hold = drive(s, "edge.left", "pin", 0, 0);
   hold.source = {"give.drape", 2, 1, "pin ..."};
   s.tracks.push_back(hold);
   sched::Track pull = hold;
@@ -234,11 +201,8 @@ TEST(Player, HandsGiveRatherThanStretchTheCloth) {
   pull.source = {"give.drape", 3, 1, "move ..."};
   s.tracks.push_back(pull);
   s.duration = 2.5;
-  Sphere far_away(Eigen::Vector3d(0, -10, 0), 0.1);
-  PatternLibrary lib;
   DrapeResult r;
-  std::string err;
-  ASSERT_TRUE(Play(s, far_away, lib, PlayOptions{}, &r, &err)) << err;
+  ASSERT_TRUE(play_in_air(s, &r));
   // The hands wait once the pull passes 2 x limit + 2%; one frame's motion
   // (0.8 cm over 6 cm edges) may come on top of that.
   const double limit = s.garments[0].material.strain_limit;
