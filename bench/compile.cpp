@@ -1,8 +1,9 @@
 // Compile time of every script in stdlib/ and examples/ against the built-in
-// default body (target: under 50 ms each). The body and the patterns are
-// built once first, as `drape run` builds them before compiling; the time
-// measured is parse + compile (names, units, selections on the pattern
-// mesh, paths against the body, lowering), the median of several runs.
+// default body (target: under 50 ms each). The body is built once first, as
+// `drape run` builds it before compiling; the time measured is parse +
+// compile (names, units, the pattern mesh and selections on it, paths
+// against the body, lowering), the median of several runs.
+//   bench_compile [RUNS [FILTER]]   FILTER: time only paths containing it
 #include <algorithm>
 #include <chrono>
 #include <filesystem>
