@@ -3,9 +3,11 @@
 // the MakeHuman body (../shared/bodies, skipped when absent).
 //   bench_sdf [threads]
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <limits>
 #include <random>
 #include <string>
 #include <vector>
@@ -56,18 +58,47 @@ void bench(const char* label, const BodySpec& spec, int threads) {
   }
   double sum = 0;
   Eigen::Vector3d n;
+  // Best of three passes after a warm-up: this machine's neighbours make
+  // single passes vary by half.
   auto time_queries = [&](const std::vector<Eigen::Vector3d>& pts) {
     for (const auto& p : pts) sum += full.distance(p, &n);  // warm caches
-    auto t = std::chrono::steady_clock::now();
-    for (const auto& p : pts) sum += full.distance(p, &n);
-    return seconds_since(t) / pts.size() * 1e9;
+    double best = std::numeric_limits<double>::infinity();
+    for (int pass = 0; pass < 3; ++pass) {
+      auto t = std::chrono::steady_clock::now();
+      for (const auto& p : pts) sum += full.distance(p, &n);
+      best = std::min(best, seconds_since(t) / pts.size() * 1e9);
+    }
+    return best;
   };
+  // What the solver asks: a 129 x 129 cloth wrapped round the torso from
+  // the hips to the chest, 0-6 mm off the skin, swept in its own vertex
+  // order once per substep.
+  std::vector<Eigen::Vector3d> sweep;
+  {
+    const double y0 = body->landmark("hip.left")->point.y(), y1 = body->landmark("chest.left")->point.y();
+    std::vector<Eigen::Vector3d> cloth;
+    for (int r = 0; r <= 128; ++r)
+      for (int c = 0; c <= 128; ++c) {
+        const double a = 2 * M_PI * c / 129.0, y = y0 + (y1 - y0) * r / 128.0;
+        const Eigen::Vector3d dir(-std::sin(a), 0, -std::cos(a));
+        double t;
+        Eigen::Vector3d hit_n;
+        const Eigen::Vector3d from = Eigen::Vector3d(0, y, 0) - 1.0 * dir;
+        if (!body->ray_cast(from, dir, 2.0, &t, &hit_n)) continue;
+        cloth.push_back(from + t * dir - dir * (0.006 * ((r * 7 + c * 3) % 13) / 12.0));
+      }
+    while (sweep.size() < count) sweep.insert(sweep.end(), cloth.begin(), cloth.end());
+  }
+  double q_sweep = time_queries(sweep);
+  // The same point over and over: the arithmetic alone, every read cached.
+  std::vector<Eigen::Vector3d> same(count, coherent[count / 2]);
+  double q_same = time_queries(same);
   double q_coherent = time_queries(coherent);
   double q_random = time_queries(random);
   std::printf("%-10s %6zu tris | body %.2f s | field: coarse+lazy %.2f s, all %d bricks %.2f s, %.1f MB | "
-              "query %.1f ns coherent, %.1f ns random [%g]\n",
+              "query %.1f ns cloth sweep, %.1f ns mesh order, %.1f ns random, %.1f ns one point [%g]\n",
               label, body->triangles().size(), build_body, build_lazy, full.stats().bricks, build_eager,
-              full.stats().bytes / 1e6, q_coherent, q_random, sum * 1e-12);
+              full.stats().bytes / 1e6, q_sweep, q_coherent, q_random, q_same, sum * 1e-12);
 }
 
 }  // namespace

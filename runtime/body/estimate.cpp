@@ -198,9 +198,27 @@ bool estimate_skeleton(const TriMesh& mesh, JointMap* J, std::string* why) {
         }
       return line.back();
     };
-    Vec3 elbow = recenter(bvh, along(0.186 / 0.44), d);
-    Vec3 wrist = recenter(bvh, along(0.332 / 0.44), d);
-    Vec3 hand = recenter(bvh, along(0.386 / 0.44), d);
+    // Each joint re-centred across the centre line's own direction there.
+    auto joint = [&](double fraction) {
+      const Vec3 tangent = along(std::min(fraction + 0.05, 1.0)) - along(std::max(fraction - 0.05, 0.0));
+      return recenter(bvh, along(fraction), tangent);
+    };
+    // A bent elbow's cross-section is centred towards the inside of the
+    // bend (the flexors bulge there), so the elbow is where the upper arm's
+    // and the forearm's centre lines meet, when they do so near it.
+    Vec3 elbow = joint(0.186 / 0.44);
+    {
+      const Vec3 a0 = along(0.10), a1 = along(0.30), b0 = along(0.55), b1 = along(0.70);
+      const Vec3 u = (a1 - a0).normalized(), v = (b1 - b0).normalized(), w = a0 - b0;
+      const double uv = u.dot(v), denom = 1 - uv * uv;
+      if (denom > 0.01) {  // bent by more than about 6 degrees
+        const double ta = (uv * v.dot(w) - u.dot(w)) / denom, tb = (v.dot(w) - uv * u.dot(w)) / denom;
+        const Vec3 meet = 0.5 * (a0 + ta * u + b0 + tb * v);
+        if ((meet - elbow).norm() < 0.05) elbow = meet;
+      }
+    }
+    Vec3 wrist = joint(0.332 / 0.44);
+    Vec3 hand = joint(0.386 / 0.44);
     (*J)[std::string("shoulder") + sides[s]] = shoulder;
     (*J)[std::string("elbow") + sides[s]] = elbow;
     (*J)[std::string("wrist") + sides[s]] = wrist;

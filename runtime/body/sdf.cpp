@@ -84,6 +84,7 @@ SparseSdf::SparseSdf(const TriMesh& mesh, const TriangleBvh& bvh, const SdfOptio
                                 : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
   threads = std::min(threads, 16);
   h_ = opt.coarse_spacing;
+  inv_h_ = 1.0 / h_;
   refine_ = std::max(1, opt.refine);
   Eigen::Vector3d lo = bvh.box_min().array() - opt.margin;
   Eigen::Vector3d hi = bvh.box_max().array() + opt.margin;
@@ -91,6 +92,7 @@ SparseSdf::SparseSdf(const TriMesh& mesh, const TriangleBvh& bvh, const SdfOptio
   nx_ = static_cast<int>(std::ceil((hi.x() - lo.x()) / h_)) + 1;
   ny_ = static_cast<int>(std::ceil((hi.y() - lo.y()) / h_)) + 1;
   nz_ = static_cast<int>(std::ceil((hi.z() - lo.z()) / h_)) + 1;
+  grid_max_ = Eigen::Vector3d(nx_ - 1, ny_ - 1, nz_ - 1);
   auto pn_owner = std::make_shared<SdfPseudoNormals>(mesh);
   const SdfPseudoNormals& pn = *pn_owner;
   normals_ = pn_owner;
@@ -192,13 +194,10 @@ SparseSdf::SparseSdf(const TriMesh& mesh, const TriangleBvh& bvh, const SdfOptio
     coarse_[n] = s * dist[n];
   }
 
-  // Cells near the surface get fine bricks (now, or on first touch).
+  // Cells near the surface get a slot for a fine brick (computed now, or
+  // on first touch).
   const int cx = nx_ - 1, cy = ny_ - 1, cz = nz_ - 1;
-  cells_ = static_cast<size_t>(cx) * cy * cz;
-  refinable_.assign(cells_, 0);
-  bricks_ = std::make_unique<std::atomic<float*>[]>(cells_);
-  for (size_t c = 0; c < cells_; ++c) bricks_[c].store(nullptr, std::memory_order_relaxed);
-  computed_ = std::make_unique<std::atomic<int>>(0);
+  slot_.assign(static_cast<size_t>(cx) * cy * cz, -1);
   std::vector<size_t> cells;
   const float band = static_cast<float>(opt.refine_band * h_);
   for (int k = 0; k < cz; ++k)
@@ -209,52 +208,40 @@ SparseSdf::SparseSdf(const TriMesh& mesh, const TriangleBvh& bvh, const SdfOptio
           m = std::min(m, dist[node_index(i + (c & 1), j + ((c >> 1) & 1), k + (c >> 2))]);
         if (m < band) {
           size_t cell = (static_cast<size_t>(k) * cy + j) * cx + i;
-          refinable_[cell] = 1;
+          slot_[cell] = static_cast<std::int32_t>(cells.size());
           cells.push_back(cell);
         }
       }
-  if (!opt.lazy) parallel_for(static_cast<int>(cells.size()), threads, [&](int b) { brick(cells[b]); });
-
   const size_t per_brick = static_cast<size_t>(refine_ + 1) * (refine_ + 1) * (refine_ + 1);
+  brick_stride_ = (per_brick + 31) / 32 * 32;
+  slots_ = cells.size();
+  pool_.assign(slots_ * brick_stride_, 0);
+  state_ = std::make_unique<std::atomic<unsigned char>[]>(slots_);
+  for (size_t s = 0; s < slots_; ++s) state_[s].store(0, std::memory_order_relaxed);
+  if (!opt.lazy)
+    parallel_for(static_cast<int>(cells.size()), threads, [&](int b) {
+      compute_brick(cells[b], pool_.data() + b * brick_stride_);
+      state_[b].store(2, std::memory_order_relaxed);
+    });
+
   stats_.coarse_nodes = static_cast<int>(coarse_.size());
   stats_.refinable_cells = static_cast<int>(cells.size());
-  stats_.bricks = computed_->load();
-  stats_.bytes = coarse_.size() * sizeof(float) + cells_ * (sizeof(void*) + 1) +
-                 static_cast<size_t>(stats_.bricks) * per_brick * sizeof(float);
+  stats_.bricks = bricks_computed();
+  stats_.bytes = coarse_.size() * sizeof(float) + slot_.size() * sizeof(std::int32_t) +
+                 pool_.size() * sizeof(std::int16_t) + slots_;
   stats_.build_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
 }
 
-SparseSdf::~SparseSdf() { release(); }
+SparseSdf::~SparseSdf() = default;
 
-SparseSdf& SparseSdf::operator=(SparseSdf&& other) {
-  if (this != &other) {
-    release();
-    origin_ = other.origin_;
-    h_ = other.h_;
-    refine_ = other.refine_;
-    nx_ = other.nx_, ny_ = other.ny_, nz_ = other.nz_;
-    coarse_ = std::move(other.coarse_);
-    refinable_ = std::move(other.refinable_);
-    bricks_ = std::move(other.bricks_);
-    computed_ = std::move(other.computed_);
-    cells_ = other.cells_;
-    other.cells_ = 0;
-    mesh_ = other.mesh_;
-    bvh_ = other.bvh_;
-    normals_ = std::move(other.normals_);
-    stats_ = other.stats_;
-  }
-  return *this;
+int SparseSdf::bricks_computed() const {
+  int n = 0;
+  for (size_t s = 0; s < slots_; ++s) n += state_[s].load(std::memory_order_relaxed) == 2;
+  return n;
 }
 
-void SparseSdf::release() {
-  if (!bricks_) return;
-  for (size_t c = 0; c < cells_; ++c) delete[] bricks_[c].load();
-  bricks_.reset();
-}
-
-void SparseSdf::compute_brick(size_t cell, float* out) const {
+void SparseSdf::compute_brick(size_t cell, std::int16_t* out) const {
   const int cx = nx_ - 1, cy = ny_ - 1;
   const int ci = static_cast<int>(cell % cx), cj = static_cast<int>((cell / cx) % cy),
             ck = static_cast<int>(cell / (static_cast<size_t>(cx) * cy));
@@ -271,37 +258,44 @@ void SparseSdf::compute_brick(size_t cell, float* out) const {
         c = bvh_->closest_near(p, c);
         double d = std::sqrt(c.dist2);
         double s = (p - c.point).dot(normals_->at(*mesh_, c.triangle, c.region)) < 0 ? -1 : 1;
-        out[(static_cast<size_t>(k) * r1 + j) * r1 + i] = static_cast<float>(s * d);
+        const double q = std::clamp(std::round(s * d / kBrickQuantum), -32767.0, 32767.0);
+        out[(static_cast<size_t>(k) * r1 + j) * r1 + i] = static_cast<std::int16_t>(q);
       }
 }
 
-const float* SparseSdf::brick(size_t cell) const {
-  float* b = bricks_[cell].load(std::memory_order_acquire);
-  if (b || !refinable_[cell]) return b;
-  // First touch: compute, then publish; a thread that loses the race frees
-  // its copy and uses the winner's.
-  const size_t n = static_cast<size_t>(refine_ + 1) * (refine_ + 1) * (refine_ + 1);
-  float* fresh = new float[n];
-  compute_brick(cell, fresh);
-  float* expected = nullptr;
-  if (bricks_[cell].compare_exchange_strong(expected, fresh, std::memory_order_acq_rel)) {
-    computed_->fetch_add(1, std::memory_order_relaxed);
-    return fresh;
+const std::int16_t* SparseSdf::brick(size_t cell) const {
+  const std::int32_t s = slot_[cell];
+  if (s < 0) return nullptr;
+  std::int16_t* out = const_cast<std::int16_t*>(pool_.data()) + static_cast<size_t>(s) * brick_stride_;
+  if (state_[s].load(std::memory_order_acquire) == 2) [[likely]] return out;
+  // First touch: the thread that claims the slot computes into the pool and
+  // publishes it; one that finds it being computed computes its own copy
+  // (the same values) rather than wait.
+  unsigned char expected = 0;
+  if (state_[s].compare_exchange_strong(expected, 1, std::memory_order_acq_rel)) {
+    compute_brick(cell, out);
+    state_[s].store(2, std::memory_order_release);
+    return out;
   }
-  delete[] fresh;
-  return expected;
+  if (expected == 2) return out;
+  thread_local std::vector<std::int16_t> scratch;
+  scratch.resize(brick_stride_);
+  compute_brick(cell, scratch.data());
+  return scratch.data();
 }
 
 namespace {
 // Trilinear value and gradient (in cell units) from 8 corner values
 // v[c], c = i + 2 j + 4 k, at fractions (fx, fy, fz).
-inline double trilinear(const float v[8], double fx, double fy, double fz, Eigen::Vector3d* g) {
-  double c00 = v[0] + (v[1] - v[0]) * fx, c10 = v[2] + (v[3] - v[2]) * fx;
-  double c01 = v[4] + (v[5] - v[4]) * fx, c11 = v[6] + (v[7] - v[6]) * fx;
+template <class T>
+inline double trilinear(const T v[8], double fx, double fy, double fz, Eigen::Vector3d* g) {
+  const double x0 = v[1] - v[0], x1 = v[3] - v[2], x2 = v[5] - v[4], x3 = v[7] - v[6];
+  double c00 = v[0] + x0 * fx, c10 = v[2] + x1 * fx;
+  double c01 = v[4] + x2 * fx, c11 = v[6] + x3 * fx;
   double c0 = c00 + (c10 - c00) * fy, c1 = c01 + (c11 - c01) * fy;
   if (g) {
-    double dx0 = (v[1] - v[0]) + ((v[3] - v[2]) - (v[1] - v[0])) * fy;
-    double dx1 = (v[5] - v[4]) + ((v[7] - v[6]) - (v[5] - v[4])) * fy;
+    double dx0 = x0 + (x1 - x0) * fy;
+    double dx1 = x2 + (x3 - x2) * fy;
     (*g)[0] = dx0 + (dx1 - dx0) * fz;
     (*g)[1] = (c10 - c00) + ((c11 - c01) - (c10 - c00)) * fz;
     (*g)[2] = c1 - c0;
@@ -310,50 +304,52 @@ inline double trilinear(const float v[8], double fx, double fy, double fz, Eigen
 }
 }  // namespace
 
-double SparseSdf::sample_inside(const Eigen::Vector3d& u, Eigen::Vector3d* grad) const {
-  int i = std::min(static_cast<int>(u.x()), nx_ - 2);
-  int j = std::min(static_cast<int>(u.y()), ny_ - 2);
-  int k = std::min(static_cast<int>(u.z()), nz_ - 2);
-  double fx = u.x() - i, fy = u.y() - j, fz = u.z() - k;
-  const int cx = nx_ - 1, cy = ny_ - 1;
-  const float* base = brick((static_cast<size_t>(k) * cy + j) * cx + i);
-  float v[8];
-  double d;
-  if (base) {
-    const int r1 = refine_ + 1;
-    double sx = fx * refine_, sy = fy * refine_, sz = fz * refine_;
-    int a = std::min(static_cast<int>(sx), refine_ - 1);
-    int bb = std::min(static_cast<int>(sy), refine_ - 1);
-    int c = std::min(static_cast<int>(sz), refine_ - 1);
-    for (int q = 0; q < 8; ++q)
-      v[q] = base[((c + (q >> 2)) * r1 + bb + ((q >> 1) & 1)) * r1 + a + (q & 1)];
-    d = trilinear(v, sx - a, sy - bb, sz - c, grad);
-    if (grad) *grad *= refine_;
-  } else {
-    for (int q = 0; q < 8; ++q)
-      v[q] = coarse_[(static_cast<size_t>(k + (q >> 2)) * ny_ + j + ((q >> 1) & 1)) * nx_ + i +
-                     (q & 1)];
-    d = trilinear(v, fx, fy, fz, grad);
-  }
-  return d;
-}
-
 double SparseSdf::distance(const Eigen::Vector3d& p, Eigen::Vector3d* normal) const {
   if (coarse_.empty()) {
     if (normal) *normal = Eigen::Vector3d::UnitY();
     return std::numeric_limits<double>::infinity();
   }
-  Eigen::Vector3d u = (p - origin_) / h_;
-  Eigen::Vector3d c = u.cwiseMax(0.0).cwiseMin(Eigen::Vector3d(nx_ - 1, ny_ - 1, nz_ - 1));
+  const Eigen::Vector3d u = (p - origin_) * inv_h_;
+  const Eigen::Vector3d c = u.cwiseMax(0.0).cwiseMin(grid_max_);
+  const int i = std::min(static_cast<int>(c.x()), nx_ - 2);
+  const int j = std::min(static_cast<int>(c.y()), ny_ - 2);
+  const int k = std::min(static_cast<int>(c.z()), nz_ - 2);
+  const double fx = c.x() - i, fy = c.y() - j, fz = c.z() - k;
+  const size_t cell = (static_cast<size_t>(k) * (ny_ - 1) + j) * (nx_ - 1) + i;
   Eigen::Vector3d g;
-  double d = sample_inside(c, normal ? &g : nullptr);
-  double outside = (u - c).norm() * h_;
-  if (normal) {
-    if (outside > 0) g = (u - c) + g.normalized() * 1e-9;
-    double len = g.norm();
-    *normal = len > 0 ? Eigen::Vector3d(g / len) : Eigen::Vector3d::UnitY();
+  Eigen::Vector3d* grad = normal ? &g : nullptr;
+  double d;
+  if (const std::int16_t* b = brick(cell)) {
+    const int r = refine_, r1 = refine_ + 1;
+    const double sx = fx * r, sy = fy * r, sz = fz * r;
+    const int a = std::min(static_cast<int>(sx), r - 1);
+    const int bb = std::min(static_cast<int>(sy), r - 1);
+    const int cc = std::min(static_cast<int>(sz), r - 1);
+    const std::int16_t* o = b + (cc * r1 + bb) * r1 + a;
+    const int dy = r1, dz = r1 * r1;
+    const std::int16_t v[8] = {o[0],      o[1],      o[dy],      o[dy + 1],
+                               o[dz],     o[dz + 1], o[dz + dy], o[dz + dy + 1]};
+    d = trilinear(v, sx - a, sy - bb, sz - cc, grad) * kBrickQuantum;
+  } else {
+    const float* o = coarse_.data() + (static_cast<size_t>(k) * ny_ + j) * nx_ + i;
+    const size_t dy = nx_, dz = static_cast<size_t>(nx_) * ny_;
+    const float v[8] = {o[0],      o[1],      o[dy],      o[dy + 1],
+                        o[dz],     o[dz + 1], o[dz + dy], o[dz + dy + 1]};
+    d = trilinear(v, fx, fy, fz, grad);
   }
-  return d + outside;
+  if (u == c) {  // inside the grid: the common case
+    if (normal) {
+      const double len2 = g.squaredNorm();
+      *normal = len2 > 0 ? Eigen::Vector3d(g / std::sqrt(len2)) : Eigen::Vector3d::UnitY();
+    }
+    return d;
+  }
+  const Eigen::Vector3d out = u - c;
+  if (normal) {
+    g = out + g.normalized() * 1e-9;
+    *normal = g.normalized();
+  }
+  return d + out.norm() * h_;
 }
 
 }  // namespace drape::runtime

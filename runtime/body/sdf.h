@@ -46,7 +46,7 @@ class SparseSdf {
   SparseSdf() = default;
   ~SparseSdf();
   SparseSdf(SparseSdf&&) = default;
-  SparseSdf& operator=(SparseSdf&&);
+  SparseSdf& operator=(SparseSdf&&) = default;
   // `bvh` must be built over `mesh`, and both must outlive the field (fine
   // bricks are computed from them on first touch).
   SparseSdf(const TriMesh& mesh, const TriangleBvh& bvh, const SdfOptions& options = {});
@@ -58,23 +58,33 @@ class SparseSdf {
 
   bool empty() const { return coarse_.empty(); }
   const SdfStats& stats() const { return stats_; }
-  int bricks_computed() const { return computed_ ? computed_->load() : 0; }
+  int bricks_computed() const;
   double fine_spacing() const { return h_ / refine_; }
 
  private:
-  double sample_inside(const Eigen::Vector3d& u, Eigen::Vector3d* grad) const;
-  const float* brick(size_t cell) const;
-  void compute_brick(size_t cell, float* out) const;
-  void release();
+  // The fine brick of a coarse cell, computed on first touch; null where
+  // the cell is far from the surface.
+  const std::int16_t* brick(size_t cell) const;
+  void compute_brick(size_t cell, std::int16_t* out) const;
+  // Fine values are stored in units of 2 µm (±65 mm): a brick lies within
+  // about 3 cm of the surface, and 2 µm is far below the trilinear error.
+  static constexpr double kBrickQuantum = 2e-6;
   Eigen::Vector3d origin_ = Eigen::Vector3d::Zero();
-  double h_ = 0.01;
+  double h_ = 0.01, inv_h_ = 100;
+  Eigen::Vector3d grid_max_ = Eigen::Vector3d::Zero();  // last node, in cells
   int refine_ = 4;
   int nx_ = 0, ny_ = 0, nz_ = 0;
-  std::vector<float> coarse_;         // nx*ny*nz node values
-  std::vector<unsigned char> refinable_;                 // per cell
-  std::unique_ptr<std::atomic<float*>[]> bricks_;        // per cell, (refine+1)^3 values
-  std::unique_ptr<std::atomic<int>> computed_;
-  size_t cells_ = 0;
+  std::vector<float> coarse_;       // nx*ny*nz node values
+  // Fine bricks live in one pool, brick_stride_ values apiece (the
+  // (refine+1)^3 values padded to whole cache lines), so neighbouring
+  // cells' bricks are neighbours in memory. A cell near the surface has a
+  // slot in the pool; the others have -1.
+  std::vector<std::int32_t> slot_;  // per coarse cell
+  std::vector<std::int16_t> pool_;
+  size_t brick_stride_ = 0;
+  // Per slot: 0 not computed, 1 being computed, 2 ready.
+  std::unique_ptr<std::atomic<unsigned char>[]> state_;
+  size_t slots_ = 0;
   const TriMesh* mesh_ = nullptr;
   const TriangleBvh* bvh_ = nullptr;
   std::shared_ptr<const SdfPseudoNormals> normals_;

@@ -117,16 +117,16 @@ TEST(LoadTest, MakeHumanObjWithAndWithoutSkeleton) {
   expect_plausible_person(*skel);
   expect_field_signs(*skel);
   // Estimated from the shape vs. given by the .mhskel: within 3 cm (the
-  // shoulders half-way through the shoulder's depth, the elbows and wrists
-  // by proportion along the bent arm's centre line). The forearm points
-  // arm.*.lower, cast across the estimated forearm, are 3.1 cm off: not
-  // asserted here.
+  // shoulders half-way through the shoulder's depth, the wrists by
+  // proportion along the bent arm's centre line, the elbows where the upper
+  // arm's and the forearm's centre lines meet).
   for (const char* n : {"head", "neck.front", "neck.back", "chest.left", "chest.right", "back.upper",
                         "back.lower", "waist.front", "waist.back", "waist.left", "waist.right", "navel",
                         "hip.left", "hip.right", "crotch", "knee.left", "knee.right", "ankle.left",
                         "ankle.right", "wrist.left", "wrist.right", "shoulder.left", "shoulder.right",
                         "shoulder.left.top", "shoulder.right.top", "elbow.left", "elbow.right", "hand.left",
-                        "hand.right", "arm.left.upper", "arm.right.upper"})
+                        "hand.right", "arm.left.upper", "arm.right.upper", "arm.left.lower",
+                        "arm.right.lower"})
     EXPECT_LT((est->landmark(n)->point - skel->landmark(n)->point).norm(), 0.03) << n;
   EXPECT_NEAR(*est->measurement("waist_girth"), *skel->measurement("waist_girth"), 0.01);
 }
