@@ -131,6 +131,10 @@ int main(int argc, char** argv) {
     std::printf("%6d %8zu %8.3f %8.3f %10lld %14.3e %9lld %8d %8d %9.4f\n", n, mesh.positions.size(), wall, cpu, st.substeps,
                 static_cast<double>(st.substeps) * static_cast<double>(mesh.positions.size()) / wall,
                 st.collision_builds, st.self_contact_pairs, isect, strain.max);
+    const auto& t = st.seconds;
+    std::printf("       where the time goes (s): predict %.2f, stretch %.2f, bending %.2f, tethers %.2f, strain limit %.2f, "
+                "contact %.2f, self-contact %.2f, self-contact search %.2f\n",
+                t.predict, t.stretch, t.bending, t.tethers, t.strain_limit, t.contact, t.self_contact, t.self_search);
     std::fflush(stdout);
   }
   return 0;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -35,8 +36,28 @@ constexpr double kHardWeight = 0.999;
 constexpr double kSoftOmega = 2.0 * 3.14159265358979323846 * 50.0;
 // The strain-driven substep factor stays within [1, kMaxBoost].
 constexpr double kMaxBoost = 2.0;
+// Parallel grains (constraints per colour below which a colour runs on one
+// thread), by what a constraint costs: a triangle's stretch or a dihedral
+// about 50 ns, a strain-limit check a few.
+constexpr int kGrainStretch = 1024;
+constexpr int kGrainBending = 1024;
+constexpr int kGrainStrainLimit = 8192;
 // Inverse-mass scale, in the self-contact pass, of a vertex touching a collider.
 constexpr double kSupportedMassScale = 0.01;
+
+// Adds the wall time since the last lap to a phase's total.
+class PhaseClock {
+ public:
+  PhaseClock() : t_(std::chrono::steady_clock::now()) {}
+  void lap(double* total) {
+    const auto now = std::chrono::steady_clock::now();
+    *total += std::chrono::duration<double>(now - t_).count();
+    t_ = now;
+  }
+
+ private:
+  std::chrono::steady_clock::time_point t_;
+};
 
 void atomic_max(std::atomic<double>& target, double value) {
   double cur = target.load(std::memory_order_relaxed);
@@ -102,8 +123,18 @@ struct ClothSolver::Impl {
   double self_thickness() const { return std::max(mat.thickness, opt.self_thickness_fraction * mean_edge); }
   int choose_substeps(double dt);
   void substep(double h, double frac_end, bool last);
+  // Projects constraints colour by colour: run(ids, count) gets runs of
+  // constraint indices, the runs of one colour in parallel. A colour with
+  // fewer than `grain` constraints is one run: below that, waking the other
+  // thread costs more than it saves (cheap constraints want a larger grain).
+  template <class Run>
+  void for_colour_runs(const ColouredOrder& order, int grain, Run&& run);
   template <class Fn>
-  void for_colours(const ColouredOrder& order, Fn&& fn);
+  void for_colours(const ColouredOrder& order, int grain, Fn&& fn) {
+    for_colour_runs(order, grain, [&](const int* ids, int count) {
+      for (int k = 0; k < count; ++k) fn(ids[k]);
+    });
+  }
 };
 
 void ClothSolver::Impl::build() {
@@ -188,22 +219,17 @@ void ClothSolver::Impl::build() {
   stats.colours = tri_colours.colours() + edge_colours.colours() + bend_colours.colours();
 }
 
-template <class Fn>
-void ClothSolver::Impl::for_colours(const ColouredOrder& order, Fn&& fn) {
+template <class Run>
+void ClothSolver::Impl::for_colour_runs(const ColouredOrder& order, int grain, Run&& run) {
   const int groups = order.colours();
   for (int g = 0; g < groups; ++g) {
     const int b = order.offsets[static_cast<size_t>(g)], e = order.offsets[static_cast<size_t>(g) + 1];
     const int* ids = order.order.data() + b;
     if (order.last_is_serial && g == groups - 1) {
-      for (int k = 0; k < e - b; ++k) fn(ids[k]);
+      run(ids, e - b);
       continue;
     }
-    pool.parallel_for(
-        e - b,
-        [&](int kb, int ke) {
-          for (int k = kb; k < ke; ++k) fn(ids[k]);
-        },
-        4096);
+    pool.parallel_for(e - b, [&](int kb, int ke) { run(ids + kb, ke - kb); }, grain);
   }
 }
 
@@ -302,6 +328,8 @@ void ClothSolver::Impl::substep(double h, double frac_end, bool last) {
   // integrated implicitly (v_n ← v_n / (1 + c |v_n| h)) so it never reverses.
   const double v_cap = substep_displacement() / h;
   const double drag = opt.air_drag > 0.0 ? 0.5 * 1.2 * opt.air_drag / std::max(mat.density, 1e-6) : 0.0;
+  PhaseClock clock;
+  auto& sec = stats.seconds;
   pool.parallel_for(nv, [&](int b, int e) {
     for (int i = b; i < e; ++i) {
       x_prev[static_cast<size_t>(i)] = x[static_cast<size_t>(i)];
@@ -338,9 +366,11 @@ void ClothSolver::Impl::substep(double h, double frac_end, bool last) {
     }
   }
 
+  clock.lap(&sec.predict);
+
   // Project stretch: warp, weft and shear of each triangle in its pattern frame.
   const auto& tris = mesh.triangles;
-  for_colours(tri_colours, [&](int t) {
+  for_colours(tri_colours, kGrainStretch, [&](int t) {
     const auto& tri = tris[static_cast<size_t>(t)];
     const TriangleRest& r = tri_rest[static_cast<size_t>(t)];
     if (r.area <= 0.0) return;
@@ -387,6 +417,8 @@ void ClothSolver::Impl::substep(double h, double frac_end, bool last) {
     for (int k = 0; k < 3; ++k) *p[k] += (w[k] * dl) * grad[k];
   });
 
+  clock.lap(&sec.stretch);
+
   // Project bending. Several XPBD iterations (multipliers accumulated over
   // them) can be asked for: bending corrections spread along the cloth one
   // stencil per pass, so a long free overhang needs more passes (or
@@ -396,7 +428,7 @@ void ClothSolver::Impl::substep(double h, double frac_end, bool last) {
   for (int bit = 0; bit < bend_iterations; ++bit) {
   if (opt.bending_model == BendingModel::kDihedral) {
     // The dihedral angle towards its rest angle.
-    for_colours(bend_colours, [&](int e) {
+    for_colours(bend_colours, kGrainBending, [&](int e) {
       const auto& s4 = bends[static_cast<size_t>(e)];
       double w[4];
       for (int k = 0; k < 4; ++k) w[k] = inv_mass[static_cast<size_t>(s4[static_cast<size_t>(k)])];
@@ -418,7 +450,7 @@ void ClothSolver::Impl::substep(double h, double frac_end, bool last) {
     });
   } else {
   // The isometric model's curvature vector towards zero.
-  for_colours(bend_colours, [&](int e) {
+  for_colours(bend_colours, kGrainBending, [&](int e) {
     const auto& s4 = bends[static_cast<size_t>(e)];
     const IsometricStencil& st = bend_stencil[static_cast<size_t>(e)];
     double w[4];
@@ -446,6 +478,8 @@ void ClothSolver::Impl::substep(double h, double frac_end, bool last) {
   }
   }
 
+  clock.lap(&sec.bending);
+
   // Long-range attachments to the hard pins.
   if (!tether_pin.empty()) {
     pool.parallel_for(nv, [&](int b, int e) {
@@ -456,6 +490,8 @@ void ClothSolver::Impl::substep(double h, double frac_end, bool last) {
     });
   }
 
+  clock.lap(&sec.tethers);
+
   // Strain limit: no edge longer than (1 + strain_limit) × its rest length.
   // The last substep of a step clamps harder: its state is what the caller
   // sees (and writes out).
@@ -463,28 +499,39 @@ void ClothSolver::Impl::substep(double h, double frac_end, bool last) {
   const int clamp_iterations = opt.strain_limit_iterations * (last ? 4 : 1);
   for (int it = 0; it < clamp_iterations; ++it) {
     std::atomic<int> clamped{0};
-    for_colours(edge_colours, [&](int e) {
-      const auto& ed = edges[static_cast<size_t>(e)];
-      Vec3& xa = x[static_cast<size_t>(ed[0])];
-      Vec3& xb = x[static_cast<size_t>(ed[1])];
-      const double max_len = edge_rest[static_cast<size_t>(e)] * limit;
-      // Most edges are within the limit: compare squared lengths first.
-      if ((xa - xb).squaredNorm() <= max_len * max_len) return;
-      const double wa = inv_mass[static_cast<size_t>(ed[0])], wb = inv_mass[static_cast<size_t>(ed[1])];
-      if (wa + wb <= 0.0) return;
-      Vec3 n;
-      const double c = edge_length_value(xa, xb, max_len, &n);
-      if (c <= 0.0) return;
-      clamped.fetch_add(1, std::memory_order_relaxed);
-      if (it == 0) atomic_max(worst_strain, (c + max_len) / edge_rest[static_cast<size_t>(e)] - 1.0);
-      const double sc = c / (wa + wb);
-      xa -= (wa * sc) * n;
-      xb += (wb * sc) * n;
+    for_colour_runs(edge_colours, kGrainStrainLimit, [&](const int* ids, int count) {
+      // Counted per run: an atomic per clamped edge would bounce its cache
+      // line between the cores.
+      int run_clamped = 0;
+      double run_worst = 0.0;
+      for (int k = 0; k < count; ++k) {
+        const int e = ids[k];
+        const auto& ed = edges[static_cast<size_t>(e)];
+        Vec3& xa = x[static_cast<size_t>(ed[0])];
+        Vec3& xb = x[static_cast<size_t>(ed[1])];
+        const double max_len = edge_rest[static_cast<size_t>(e)] * limit;
+        // Most edges are within the limit: compare squared lengths first.
+        if ((xa - xb).squaredNorm() <= max_len * max_len) continue;
+        const double wa = inv_mass[static_cast<size_t>(ed[0])], wb = inv_mass[static_cast<size_t>(ed[1])];
+        if (wa + wb <= 0.0) continue;
+        Vec3 n;
+        const double c = edge_length_value(xa, xb, max_len, &n);
+        if (c <= 0.0) continue;
+        ++run_clamped;
+        if (it == 0) run_worst = std::max(run_worst, (c + max_len) / edge_rest[static_cast<size_t>(e)] - 1.0);
+        const double sc = c / (wa + wb);
+        xa -= (wa * sc) * n;
+        xb += (wb * sc) * n;
+      }
+      if (run_clamped > 0) clamped.fetch_add(run_clamped, std::memory_order_relaxed);
+      if (run_worst > 0.0) atomic_max(worst_strain, run_worst);
     });
     // Stop once a pass found nothing to clamp (the count does not depend on
     // the thread count, so neither does the number of passes).
     if (clamped.load() == 0) break;
   }
+
+  clock.lap(&sec.strain_limit);
 
   // Body and ground contact with Coulomb friction.
   const double th = mat.thickness, mu = mat.friction;
@@ -520,6 +567,8 @@ void ClothSolver::Impl::substep(double h, double frac_end, bool last) {
     });
   }
 
+  clock.lap(&sec.contact);
+
   // Self-contact, last, so that layers stay in order whatever the other
   // projections did. Vertices resting on a collider are made 100× heavier
   // here, so a stack is pushed up from what supports it rather than into it.
@@ -530,6 +579,7 @@ void ClothSolver::Impl::substep(double h, double frac_end, bool last) {
                             self_thickness() + 4.0 * substep_displacement(), pool);
     stats.active_self_contacts = active;
   }
+  clock.lap(&sec.self_contact);
 
   // Velocities from the positions.
   const double inv_h = 1.0 / h;
@@ -537,6 +587,7 @@ void ClothSolver::Impl::substep(double h, double frac_end, bool last) {
     for (int i = b; i < e; ++i)
       v[static_cast<size_t>(i)] = (x[static_cast<size_t>(i)] - x_prev[static_cast<size_t>(i)]) * inv_h;
   });
+  clock.lap(&sec.predict);
 }
 
 ClothSolver::ClothSolver(ClothMesh mesh, ClothMaterial material, SolverOptions options)
@@ -591,23 +642,51 @@ void ClothSolver::step(double dt) {
 
   // Self-collision candidates for this step: each vertex's box spans where it
   // is and where it would be at the end of the step in free flight, padded by
-  // what one substep may add.
-  auto rebuild = [&](double remaining) {
-    const double g = s.opt.gravity;
+  // what one substep may add. The boxes are taken in a frame that falls with
+  // the cloth's mean velocity: a sheet falling as a whole then has boxes
+  // the size of its relative motion, not of its fall.
+  const double g = s.opt.gravity;
+  Vec3 frame_velocity = Vec3::Zero();
+  double frame_start = 0.0;  // time into the step of the last build
+  auto frame_shift = [&](double t) {
+    Vec3 shift = frame_velocity * t;
+    shift.y() += 0.5 * g * t * t;
+    return shift;
+  };
+  auto rebuild = [&](double elapsed) {
+    PhaseClock clock;
+    const double remaining = dt - elapsed;
+    frame_start = elapsed;
+    frame_velocity = Vec3::Zero();
+    long long free_count = 0;
+    for (int i = 0; i < nv; ++i)
+      if (s.inv_mass[static_cast<size_t>(i)] > 0.0) {
+        frame_velocity += s.v[static_cast<size_t>(i)];
+        ++free_count;
+      }
+    if (free_count > 0) frame_velocity /= static_cast<double>(free_count);
+    const Vec3 shift = frame_shift(remaining);
     s.pool.parallel_for(nv, [&](int b, int e) {
       for (int i = b; i < e; ++i) {
         Vec3 end = s.x[static_cast<size_t>(i)] + s.v[static_cast<size_t>(i)] * remaining;
         end.y() += 0.5 * g * remaining * remaining;
-        s.x_end[static_cast<size_t>(i)] = end;
+        s.x_end[static_cast<size_t>(i)] = end - shift;
       }
     });
-    for (int node : s.attached_nodes) s.x_end[static_cast<size_t>(node)] = s.attachments[static_cast<size_t>(node)].to;
+    for (int node : s.attached_nodes)
+      s.x_end[static_cast<size_t>(node)] = s.attachments[static_cast<size_t>(node)].to - shift;
     s.self.build(s.x, s.x_end, s.mesh.triangles, 2.0 * s.self_thickness(), s.self_thickness(), s.pool);
+    clock.lap(&s.stats.seconds.self_search);
   };
-  if (s.opt.self_collision) rebuild(dt);
+  if (s.opt.self_collision) rebuild(0.0);
 
   for (int k = 0; k < n; ++k) {
-    if (s.opt.self_collision && k > 0 && !s.self.valid(s.x, s.pool)) rebuild(dt - k * h);
+    if (s.opt.self_collision && k > 0) {
+      PhaseClock clock;
+      const bool valid = s.self.valid(s.x, frame_shift(k * h - frame_start), s.pool);
+      clock.lap(&s.stats.seconds.self_search);
+      if (!valid) rebuild(k * h);
+    }
     s.substep(h, static_cast<double>(k + 1) / n, k == n - 1);
   }
 

@@ -72,6 +72,12 @@ struct SolverStats {
   int active_self_contacts = 0;       // pairs touching at the last substep
   double max_strain_before_limit = 0.0;  // worst edge strain the clamp corrected in the last step
   int colours = 0;                    // colours of stretch + bending + strain-limit constraints
+  // Wall time spent in each part of the work so far (seconds): where the
+  // time goes, for benchmarks and DRAPE_TRACE.
+  struct Phases {
+    double predict = 0, stretch = 0, bending = 0, tethers = 0, strain_limit = 0, contact = 0,
+           self_contact = 0, self_search = 0;
+  } seconds;
 };
 
 class ClothSolver {

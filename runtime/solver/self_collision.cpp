@@ -46,15 +46,31 @@ void SelfCollision::build(const std::vector<Vec3>& x, const std::vector<Vec3>& x
       vertex_box_[static_cast<size_t>(i)] = {p.cwiseMin(q).array() - pad, p.cwiseMax(q).array() + pad};
     }
   });
-  double extent_sum = 0;
-  double size_sum = 0;  // of the triangles themselves, without motion or padding
-  for (int t = 0; t < nt; ++t) {
+  // Each triangle's box, bounding sphere and sizes; the sizes are summed
+  // afterwards in triangle order, so the sums do not depend on the thread
+  // count.
+  triangle_sphere_.resize(static_cast<size_t>(nt));
+  triangle_sizes_.resize(static_cast<size_t>(nt));
+  pool.parallel_for(nt, [&](int tb, int te) {
+  for (int t = tb; t < te; ++t) {
     const auto& tri = triangles[static_cast<size_t>(t)];
     {
       const Vec3& a0 = x[static_cast<size_t>(tri[0])];
       const Vec3& a1 = x[static_cast<size_t>(tri[1])];
       const Vec3& a2 = x[static_cast<size_t>(tri[2])];
-      size_sum += (a0.cwiseMax(a1).cwiseMax(a2) - a0.cwiseMin(a1).cwiseMin(a2)).maxCoeff();
+      triangle_sizes_[static_cast<size_t>(t)][1] = (a0.cwiseMax(a1).cwiseMax(a2) - a0.cwiseMin(a1).cwiseMin(a2)).maxCoeff();
+      Sphere& sp = triangle_sphere_[static_cast<size_t>(t)];
+      sp.centre = (a0 + a1 + a2) / 3.0;
+      sp.radius = 0.0;
+      sp.motion = Vec3::Zero();
+      for (int v : tri) sp.motion += x_end[static_cast<size_t>(v)] - x[static_cast<size_t>(v)];
+      sp.motion /= 3.0;
+      sp.motion_spread = 0.0;
+      for (int v : tri) {
+        sp.radius = std::max(sp.radius, (x[static_cast<size_t>(v)] - sp.centre).norm());
+        sp.motion_spread = std::max(
+            sp.motion_spread, (x_end[static_cast<size_t>(v)] - x[static_cast<size_t>(v)] - sp.motion).norm());
+      }
     }
     Box bx = vertex_box_[static_cast<size_t>(tri[0])];
     for (int k = 1; k < 3; ++k) {
@@ -62,8 +78,14 @@ void SelfCollision::build(const std::vector<Vec3>& x, const std::vector<Vec3>& x
       bx.hi = bx.hi.cwiseMax(vertex_box_[static_cast<size_t>(tri[static_cast<size_t>(k)])].hi);
     }
     triangle_box_[static_cast<size_t>(t)] = bx;
-    const double ext = (bx.hi - bx.lo).maxCoeff();
-    if (std::isfinite(ext)) extent_sum += ext;
+    triangle_sizes_[static_cast<size_t>(t)][0] = (bx.hi - bx.lo).maxCoeff();
+  }
+  });
+  double extent_sum = 0;  // of the swept, padded boxes
+  double size_sum = 0;    // of the triangles themselves, without motion or padding
+  for (const auto& sz : triangle_sizes_) {
+    if (std::isfinite(sz[0])) extent_sum += sz[0];
+    size_sum += sz[1];
   }
 
   // Spatial hash of the triangle boxes: a counting sort into buckets, filled
@@ -119,6 +141,8 @@ void SelfCollision::build(const std::vector<Vec3>& x, const std::vector<Vec3>& x
           for (int p = vb; p < ve; ++p) {
             const Box& pb = vertex_box_[static_cast<size_t>(p)];
             Box qb{pb.lo.array() - thickness, pb.hi.array() + thickness};
+            const Vec3& xp = x[static_cast<size_t>(p)];
+            const Vec3 move_p = x_end[static_cast<size_t>(p)] - xp;
             found.clear();
             for_cells(qb, 0.0, [&](std::uint32_t h) {
               for (int k = bucket_offsets_[h]; k < bucket_offsets_[h + 1]; ++k) {
@@ -127,13 +151,19 @@ void SelfCollision::build(const std::vector<Vec3>& x, const std::vector<Vec3>& x
                 if (tri[0] == p || tri[1] == p || tri[2] == p) continue;
                 const Box& tb = triangle_box_[static_cast<size_t>(t)];
                 if ((qb.lo.array() > tb.hi.array()).any() || (qb.hi.array() < tb.lo.array()).any()) continue;
+                // The narrow phase's test below, bounded cheaply with the
+                // triangle's bounding sphere and its vertices' motion about
+                // their mean: on a smooth sheet this drops the triangles
+                // round the vertex, its neighbours in the cloth.
+                const Sphere& sp = triangle_sphere_[static_cast<size_t>(t)];
+                const double reach_bound = (sp.motion - move_p).norm() + sp.motion_spread;
+                const double keep = sp.radius + thickness + reach_bound + 2.0 * pad;
+                if ((xp - sp.centre).squaredNorm() > keep * keep) continue;
                 found.push_back(t);
               }
             });
             std::sort(found.begin(), found.end());
             found.erase(std::unique(found.begin(), found.end()), found.end());
-            const Vec3& xp = x[static_cast<size_t>(p)];
-            const Vec3 move_p = x_end[static_cast<size_t>(p)] - xp;
             const size_t first = out.size();
             gaps.clear();
             for (int t : found) {
@@ -183,14 +213,14 @@ void SelfCollision::build(const std::vector<Vec3>& x, const std::vector<Vec3>& x
   colours_ = colour_constraints(sets, nv);
 }
 
-bool SelfCollision::valid(const std::vector<Vec3>& x, ThreadPool& pool) const {
+bool SelfCollision::valid(const std::vector<Vec3>& x, const Vec3& frame_offset, ThreadPool& pool) const {
   if (vertex_box_.size() != x.size()) return false;
   const int n = static_cast<int>(x.size());
   std::vector<char> ok(static_cast<size_t>(pool.chunks_for(n)), 1);
   pool.parallel_chunks(n, [&](int c, int b, int e) {
     for (int i = b; i < e; ++i) {
       const Box& bx = vertex_box_[static_cast<size_t>(i)];
-      const Vec3& p = x[static_cast<size_t>(i)];
+      const Vec3 p = x[static_cast<size_t>(i)] - frame_offset;
       if ((p.array() < bx.lo.array()).any() || (p.array() > bx.hi.array()).any()) {
         ok[static_cast<size_t>(c)] = 0;
         return;
@@ -206,6 +236,7 @@ int SelfCollision::project(std::vector<Vec3>& x, const std::vector<Vec3>& x_prev
                            double max_push, ThreadPool& pool) {
   if (contacts_.empty()) return 0;
   std::atomic<int> active{0};
+  // Returns whether the pair touched (and was pushed apart).
   auto solve = [&](int k) {
     const auto& c = contacts_[static_cast<size_t>(k)];
     const auto& tri = triangles[static_cast<size_t>(c.triangle)];
@@ -214,8 +245,14 @@ int SelfCollision::project(std::vector<Vec3>& x, const std::vector<Vec3>& x_prev
     Vec3& bb = x[static_cast<size_t>(tri[1])];
     Vec3& cc = x[static_cast<size_t>(tri[2])];
     const Vec3 n_raw = (bb - a).cross(cc - a);
-    const double n_len = n_raw.norm();
-    if (n_len < 1e-18) return;
+    // Most pairs are apart: a vertex at least `thickness` in front of the
+    // plane, on its side, is at least that far from every point of the
+    // triangle, so the closest point is not needed.
+    const double front = c.side * (p - a).dot(n_raw);
+    const double n_len2 = n_raw.squaredNorm();
+    if (front > 0.0 && front * front >= thickness * thickness * n_len2) return false;
+    const double n_len = std::sqrt(n_len2);
+    if (n_len < 1e-18) return false;
     const Vec3 n_side = c.side * n_raw / n_len;
     // Closest point: inside the face the constraint is along the face
     // normal; on an edge or a corner it is along p − q (vertex–edge
@@ -231,11 +268,11 @@ int SelfCollision::project(std::vector<Vec3>& x, const std::vector<Vec3>& x_prev
       value = along - thickness;
     } else {
       const double dl = d.norm();
-      if (along < 0.0 || dl < 1e-15) return;  // around the edge, not in front of the face
+      if (along < 0.0 || dl < 1e-15) return false;  // around the edge, not in front of the face
       dir = d / dl;
       value = dl - thickness;
     }
-    if (value >= 0.0) return;
+    if (value >= 0.0) return false;
     // No push is larger than one substep's motion could have made the
     // overlap: a vertex deep inside the prism of a badly stretched triangle
     // is pushed back over several substeps, not flung across the scene
@@ -245,7 +282,7 @@ int SelfCollision::project(std::vector<Vec3>& x, const std::vector<Vec3>& x_prev
     const double w0 = inv_mass[static_cast<size_t>(tri[0])], w1 = inv_mass[static_cast<size_t>(tri[1])],
                  w2 = inv_mass[static_cast<size_t>(tri[2])];
     const double wsum = wp + bary[0] * bary[0] * w0 + bary[1] * bary[1] * w1 + bary[2] * bary[2] * w2;
-    if (wsum <= 0.0) return;
+    if (wsum <= 0.0) return false;
     Vec3 impulse = dir * (-value / wsum);
     // Friction against the relative tangential motion in this substep.
     const Vec3 rel = (p - x_prev[static_cast<size_t>(c.vertex)]) -
@@ -258,22 +295,25 @@ int SelfCollision::project(std::vector<Vec3>& x, const std::vector<Vec3>& x_prev
     a -= (bary[0] * w0) * impulse;
     bb -= (bary[1] * w1) * impulse;
     cc -= (bary[2] * w2) * impulse;
-    active.fetch_add(1, std::memory_order_relaxed);
+    return true;
+  };
+  // Touching pairs are counted per run: an atomic per pair would bounce its
+  // cache line between the cores.
+  auto solve_run = [&](const int* ids, int count) {
+    int touching = 0;
+    for (int k = 0; k < count; ++k) touching += solve(ids[k]);
+    if (touching > 0) active.fetch_add(touching, std::memory_order_relaxed);
   };
   const int groups = colours_.colours();
   for (int g = 0; g < groups; ++g) {
     const int b = colours_.offsets[static_cast<size_t>(g)], e = colours_.offsets[static_cast<size_t>(g) + 1];
     const int* ids = colours_.order.data() + b;
     if (colours_.last_is_serial && g == groups - 1) {
-      for (int k = 0; k < e - b; ++k) solve(ids[k]);
+      solve_run(ids, e - b);
       continue;
     }
-    pool.parallel_for(
-        e - b,
-        [&](int kb, int ke) {
-          for (int k = kb; k < ke; ++k) solve(ids[k]);
-        },
-        4096);
+    // A pair costs 10 to 100 ns: colours of a thousand are worth sharing.
+    pool.parallel_for(e - b, [&](int kb, int ke) { solve_run(ids + kb, ke - kb); }, 1024);
   }
   return active.load();
 }

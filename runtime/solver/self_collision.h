@@ -31,13 +31,16 @@ class SelfCollision {
  public:
   // Finds the pairs (vertex p, triangle t not incident to p) whose boxes can
   // come within `thickness` while every vertex moves from x to x_end inside
-  // its box grown by `pad`.
+  // its box grown by `pad`. Positions may be given in a moving frame (x_end
+  // less the cloth's common motion): distances are the same in it, and the
+  // boxes of a cloth that moves as a whole stay small.
   void build(const std::vector<Eigen::Vector3d>& x, const std::vector<Eigen::Vector3d>& x_end,
              const std::vector<std::array<int, 3>>& triangles, double pad, double thickness,
              ThreadPool& pool);
 
-  // True while every vertex is still inside the box it was given by build().
-  bool valid(const std::vector<Eigen::Vector3d>& x, ThreadPool& pool) const;
+  // True while every vertex, less `frame_offset` (how far the frame of
+  // build() has moved since), is still inside the box build() gave it.
+  bool valid(const std::vector<Eigen::Vector3d>& x, const Eigen::Vector3d& frame_offset, ThreadPool& pool) const;
 
   // One Gauss–Seidel pass over the pairs: pushes vertex and triangle apart to
   // `thickness` along the remembered side, with Coulomb friction `mu` against
@@ -56,6 +59,12 @@ class SelfCollision {
   };
   std::vector<Box> vertex_box_;
   std::vector<Box> triangle_box_;
+  struct Sphere {
+    Eigen::Vector3d centre, motion;  // of the triangle, now; its vertices' mean motion to x_end
+    double radius = 0, motion_spread = 0;
+  };
+  std::vector<Sphere> triangle_sphere_;
+  std::vector<std::array<double, 2>> triangle_sizes_;  // swept box extent, triangle extent
   std::vector<VertexTriangleContact> contacts_;
   ColouredOrder colours_;
   std::vector<int> bucket_offsets_;
