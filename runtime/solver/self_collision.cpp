@@ -114,17 +114,17 @@ void SelfCollision::build(const std::vector<Vec3>& x, const std::vector<Vec3>& x
     const int z0 = cell_of(bx.lo.z() - grow, inv_cell), z1 = cell_of(bx.hi.z() + grow, inv_cell);
     for (int ix = x0; ix <= x1; ++ix)
       for (int iy = y0; iy <= y1; ++iy)
-        for (int iz = z0; iz <= z1; ++iz) fn(cell_hash(ix, iy, iz) & mask);
+        for (int iz = z0; iz <= z1; ++iz) fn(cell_hash(ix, iy, iz) & mask, ix, iy, iz);
   };
   for (int t = 0; t < nt; ++t)
-    for_cells(triangle_box_[static_cast<size_t>(t)], 0.0, [&](std::uint32_t h) { ++bucket_offsets_[h + 1]; });
+    for_cells(triangle_box_[static_cast<size_t>(t)], 0.0, [&](std::uint32_t h, int, int, int) { ++bucket_offsets_[h + 1]; });
   for (size_t h = 0; h < table; ++h) bucket_offsets_[h + 1] += bucket_offsets_[h];
   bucket_entries_.resize(static_cast<size_t>(bucket_offsets_[table]));
   {
     std::vector<int> cursor(bucket_offsets_.begin(), bucket_offsets_.end() - 1);
     for (int t = 0; t < nt; ++t)
       for_cells(triangle_box_[static_cast<size_t>(t)], 0.0,
-                [&](std::uint32_t h) { bucket_entries_[static_cast<size_t>(cursor[h]++)] = t; });
+                [&](std::uint32_t h, int, int, int) { bucket_entries_[static_cast<size_t>(cursor[h]++)] = t; });
   }
 
   // Query every vertex box (grown by the thickness) against the hash.
@@ -144,13 +144,19 @@ void SelfCollision::build(const std::vector<Vec3>& x, const std::vector<Vec3>& x
             const Vec3& xp = x[static_cast<size_t>(p)];
             const Vec3 move_p = x_end[static_cast<size_t>(p)] - xp;
             found.clear();
-            for_cells(qb, 0.0, [&](std::uint32_t h) {
+            for_cells(qb, 0.0, [&](std::uint32_t h, int ix, int iy, int iz) {
               for (int k = bucket_offsets_[h]; k < bucket_offsets_[h + 1]; ++k) {
                 const int t = bucket_entries_[static_cast<size_t>(k)];
-                const auto& tri = triangles[static_cast<size_t>(t)];
-                if (tri[0] == p || tri[1] == p || tri[2] == p) continue;
                 const Box& tb = triangle_box_[static_cast<size_t>(t)];
                 if ((qb.lo.array() > tb.hi.array()).any() || (qb.hi.array() < tb.lo.array()).any()) continue;
+                // A pair of boxes shares several cells: it is taken in the
+                // one holding the low corner of their overlap, once.
+                const Vec3 low = qb.lo.cwiseMax(tb.lo);
+                if (cell_of(low.x(), inv_cell) != ix || cell_of(low.y(), inv_cell) != iy ||
+                    cell_of(low.z(), inv_cell) != iz)
+                  continue;
+                const auto& tri = triangles[static_cast<size_t>(t)];
+                if (tri[0] == p || tri[1] == p || tri[2] == p) continue;
                 // The narrow phase's test below, bounded cheaply with the
                 // triangle's bounding sphere and its vertices' motion about
                 // their mean: on a smooth sheet this drops the triangles
@@ -162,8 +168,8 @@ void SelfCollision::build(const std::vector<Vec3>& x, const std::vector<Vec3>& x
                 found.push_back(t);
               }
             });
+            // In triangle order, whatever the order the cells were visited in.
             std::sort(found.begin(), found.end());
-            found.erase(std::unique(found.begin(), found.end()), found.end());
             const size_t first = out.size();
             gaps.clear();
             for (int t : found) {
@@ -251,6 +257,17 @@ int SelfCollision::project(std::vector<Vec3>& x, const std::vector<Vec3>& x_prev
     const double front = c.side * (p - a).dot(n_raw);
     const double n_len2 = n_raw.squaredNorm();
     if (front > 0.0 && front * front >= thickness * thickness * n_len2) return false;
+    // Nor is it for a vertex beside the triangle in the cloth's surface (its
+    // neighbour across an edge of its own triangles): outside the
+    // triangle's bounding sphere grown by the thickness, and not more than
+    // the thickness behind its plane (where a vertex that crossed is
+    // pushed back), it is more than the thickness from every point.
+    if (front >= -thickness * std::sqrt(n_len2)) {
+      const Vec3 centre = (a + bb + cc) * (1.0 / 3.0);
+      const double r2 = std::max({(a - centre).squaredNorm(), (bb - centre).squaredNorm(), (cc - centre).squaredNorm()});
+      const double reach = std::sqrt(r2) + thickness;
+      if ((p - centre).squaredNorm() > reach * reach) return false;
+    }
     const double n_len = std::sqrt(n_len2);
     if (n_len < 1e-18) return false;
     const Vec3 n_side = c.side * n_raw / n_len;
