@@ -260,13 +260,25 @@ int main(int argc, char** argv) {
     po.until = run_until;
     po.cancel = &g_interrupted;
     bool tty = is_terminal() && !run_quiet;
+    auto progress_text = [](const runtime::Progress& p) {
+      std::string what = p.statement ? fmt::format("{}:{} {}", p.statement->file, p.statement->line, p.statement->text) : "settling";
+      if (what.size() > 56) what = what.substr(0, 53) + "...";
+      return fmt::format("[{:5.1f}/{:.1f} s] {} | {:.0f} substeps/s | ETA {:.0f} s", p.simulated, p.duration, what,
+                         p.substeps_per_second, p.eta);
+    };
     if (tty) {
-      po.progress = [](const runtime::Progress& p) {
-        std::string what = p.statement ? fmt::format("{}:{} {}", p.statement->file, p.statement->line, p.statement->text) : "settling";
-        if (what.size() > 56) what = what.substr(0, 53) + "...";
-        std::cerr << fmt::format("\r\033[K[{:5.1f}/{:.1f} s] {} | {:.0f} substeps/s | ETA {:.0f} s", p.simulated,
-                                 p.duration, what, p.substeps_per_second, p.eta)
-                  << std::flush;
+      po.progress = [progress_text](const runtime::Progress& p) {
+        std::cerr << "\r\033[K" << progress_text(p) << std::flush;
+      };
+    } else if (!run_quiet) {
+      // Into a log: a line when a new statement starts playing, and every
+      // 30 s of wall time between.
+      po.progress = [progress_text, last_wall = -1e9, last = static_cast<const sched::SourceRef*>(nullptr)](
+                        const runtime::Progress& p) mutable {
+        if (p.statement == last && p.wall - last_wall < 30.0) return;
+        last = p.statement;
+        last_wall = p.wall;
+        std::cerr << progress_text(p) << "\n" << std::flush;
       };
     }
     std::signal(SIGINT, on_sigint);

@@ -50,6 +50,29 @@ std::string write(const fs::path& p, const std::string& text) {
 std::string src(const std::string& rel) { return std::string(DRAPE_SOURCE_DIR) + "/" + rel; }
 
 // The whole pipeline once (one test, so the scarf is simulated once).
+// Into a log (stderr not a terminal), a run says what it is playing, one
+// line per statement, and -q keeps it silent.
+TEST(Cli, ARunLogsItsProgressOneLinePerStatement) {
+  fs::path dir = scratch("progress");
+  Result run = drape("run " + src("examples/scarf.drape") + " --until 1.5 --no-png -o " + (dir / "scarf.glb").string());
+  ASSERT_EQ(run.code, 0) << run.out;
+  EXPECT_EQ(run.out.find("\r"), std::string::npos) << "no terminal control codes in a log";
+  std::istringstream lines(run.out);
+  std::string line;
+  int progress = 0;
+  while (std::getline(lines, line))
+    if (line.rfind("[", 0) == 0 && line.find(" s] ") != std::string::npos) {
+      ++progress;
+      EXPECT_NE(line.find("scarf.drape:"), std::string::npos) << line;
+      EXPECT_NE(line.find("ETA"), std::string::npos) << line;
+    }
+  EXPECT_GE(progress, 1) << run.out;
+  EXPECT_LE(progress, 6) << "one line per statement, not per frame:\n" << run.out;
+  Result quiet = drape("run " + src("examples/scarf.drape") + " --until 1.5 -q --no-png -o " + (dir / "q.glb").string());
+  ASSERT_EQ(quiet.code, 0) << quiet.out;
+  EXPECT_EQ(quiet.out.find(" s] "), std::string::npos) << quiet.out;
+}
+
 TEST(Cli, ScarfRunsEndToEnd) {
   fs::path dir = scratch("scarf");
   Result run = drape("run " + src("examples/scarf.drape") + " -q -o " + (dir / "scarf.glb").string() + " --report " +
