@@ -379,6 +379,8 @@ bool Play(const sched::Schedule& schedule, const Collider& body, PatternSource& 
   }
   r.record_fps = options.record_fps;
   r.substeps = solver.stats().substeps;
+  r.collision_builds = solver.stats().collision_builds;
+  r.solver_seconds = solver.stats().seconds;
   r.vertices = final_pos.size();
   r.triangles = tris.size();
   StrainStats st = edge_strain_stats(rest_uv, final_pos, tris);
@@ -413,6 +415,14 @@ nlohmann::json report_json(const DrapeResult& r, const sched::Schedule& s) {
   j["wall_seconds"] = r.wall_seconds;
   j["simulated_seconds"] = r.simulated_seconds;
   j["substeps"] = r.substeps;
+  {
+    const auto& t = r.solver_seconds;
+    j["solver_seconds"] = {{"predict", t.predict},           {"stretch", t.stretch},
+                           {"bending", t.bending},           {"tethers", t.tethers},
+                           {"strain_limit", t.strain_limit}, {"contact", t.contact},
+                           {"self_contact", t.self_contact}, {"self_contact_search", t.self_search}};
+    j["self_contact_searches"] = r.collision_builds;
+  }
   j["vertices"] = r.vertices;
   j["triangles"] = r.triangles;
   j["strain"] = {{"max", r.strain_max},

@@ -17,6 +17,7 @@
 
 #include "compiler/pattern_info.h"
 #include "compiler/schedule.h"
+#include "runtime/solver/cloth_solver.h"
 #include "runtime/solver/collider.h"
 
 namespace drape::runtime {
@@ -75,6 +76,8 @@ struct DrapeResult {
   double wall_seconds = 0;
   double simulated_seconds = 0;
   long long substeps = 0;
+  long long collision_builds = 0;          // self-contact candidate searches
+  SolverStats::Phases solver_seconds;      // where the solver's time went
   size_t vertices = 0;
   size_t triangles = 0;
   double strain_max = 0, strain_mean = 0;

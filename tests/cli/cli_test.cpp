@@ -106,6 +106,18 @@ TEST(Cli, ScarfRunsEndToEnd) {
   nlohmann::json r = nlohmann::json::parse(in);
   EXPECT_TRUE(r["completed"].get<bool>());
   EXPECT_GT(r["substeps"].get<long long>(), 0);
+  // Where the solver's time went: each part timed, and together no more
+  // than the whole run.
+  double solver_total = 0;
+  for (const char* part : {"predict", "stretch", "bending", "tethers", "strain_limit", "contact", "self_contact",
+                           "self_contact_search"}) {
+    ASSERT_TRUE(r["solver_seconds"].contains(part)) << part;
+    EXPECT_GE(r["solver_seconds"][part].get<double>(), 0.0) << part;
+    solver_total += r["solver_seconds"][part].get<double>();
+  }
+  EXPECT_GT(r["solver_seconds"]["stretch"].get<double>(), 0.0);
+  EXPECT_LE(solver_total, r["wall_seconds"].get<double>());
+  EXPECT_GE(r["self_contact_searches"].get<long long>(), 1);
   EXPECT_EQ(r["penetration"]["count"].get<int>(), 0);  // none deeper in the body than the cloth is thick
   EXPECT_GT(r["lowest_y_m"].get<double>(), 0.0);         // none below the ground
   // Issue 2's bar: no edge stretched more than 10 %.
