@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <numeric>
 
 #include <Eigen/Core>
 #include <utility>
@@ -59,6 +60,18 @@ class PhaseClock {
   std::chrono::steady_clock::time_point t_;
 };
 
+// Reorders each array of per-constraint data into the colouring's order and
+// makes that order the identity.
+template <class... Arrays>
+void store_in_colour_order(ColouredOrder* order, Arrays&... arrays) {
+  auto permute = [&](auto& array) {
+    const auto copy = array;
+    for (size_t k = 0; k < order->order.size(); ++k) array[k] = copy[static_cast<size_t>(order->order[k])];
+  };
+  (permute(arrays), ...);
+  std::iota(order->order.begin(), order->order.end(), 0);
+}
+
 void atomic_max(std::atomic<double>& target, double value) {
   double cur = target.load(std::memory_order_relaxed);
   while (value > cur && !target.compare_exchange_weak(cur, value, std::memory_order_relaxed)) {
@@ -81,6 +94,7 @@ struct ClothSolver::Impl {
   std::vector<double> mass, inv_mass;
   std::vector<double> contact_inv_mass;  // inv_mass, scaled down where a collider supports the vertex
 
+  std::vector<std::array<int, 3>> stretch_tris;  // the mesh's triangles, in colour order
   std::vector<TriangleRest> tri_rest;
   std::vector<double> alpha_u, alpha_v, alpha_s;  // compliances, m/N per unit area: 1/(k A)
   ColouredOrder tri_colours;
@@ -216,6 +230,12 @@ void ClothSolver::Impl::build() {
   mean_edge = edges.empty() ? 0.01 : edge_sum / static_cast<double>(edges.size());
   edge_colours = colour_constraints(edges, nv);
   bend_colours = colour_constraints(bends, nv);
+  // Constraint data in colour order, so that each colour's pass reads it
+  // front to back (the order of projection, and so the result, is the same).
+  stretch_tris = tris;
+  store_in_colour_order(&tri_colours, stretch_tris, tri_rest, alpha_u, alpha_v, alpha_s);
+  store_in_colour_order(&edge_colours, edges, edge_rest);
+  store_in_colour_order(&bend_colours, bends, bend_stencil, bend_alpha, bend_rest_angle);
   stats.colours = tri_colours.colours() + edge_colours.colours() + bend_colours.colours();
 }
 
@@ -371,7 +391,7 @@ void ClothSolver::Impl::substep(double h, double frac_end, bool last) {
   // Project stretch: warp, weft and shear of each triangle in its pattern frame.
   const auto& tris = mesh.triangles;
   for_colours(tri_colours, kGrainStretch, [&](int t) {
-    const auto& tri = tris[static_cast<size_t>(t)];
+    const auto& tri = stretch_tris[static_cast<size_t>(t)];
     const TriangleRest& r = tri_rest[static_cast<size_t>(t)];
     if (r.area <= 0.0) return;
     const double w[3] = {inv_mass[static_cast<size_t>(tri[0])], inv_mass[static_cast<size_t>(tri[1])],
