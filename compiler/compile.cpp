@@ -322,6 +322,17 @@ GarmentState* Compiler::garment(const std::string& name) {
 
 // The widest grip a throw turns over (m): two hands apart.
 constexpr double kMaxTurnedGrip = 0.5;
+// The widest grip a lift gathers into the hand (m); a wider one (a whole hem)
+// is raised as it lies.
+constexpr double kMaxGatheredLift = 0.5;
+
+// The largest distance between two of the points.
+double spread_of(const std::vector<Vec3>& points) {
+  double extent = 0;
+  for (size_t a = 0; a < points.size(); ++a)
+    for (size_t b = a + 1; b < points.size(); ++b) extent = std::max(extent, (points[a] - points[b]).norm());
+  return extent;
+}
 
 std::optional<Eigen::Matrix3d> Compiler::turn_of_throw(const GarmentState& g, const Selection& subject, const Vec3& from,
                                                        const Vec3& to, const Vec3& over) const {
@@ -339,11 +350,9 @@ std::optional<Eigen::Matrix3d> Compiler::turn_of_throw(const GarmentState& g, co
   rest /= count;
   // A hand turns what it holds; a grip wider than two hands apart (a whole
   // edge of a toga) is carried flat.
-  double extent = 0;
-  for (int a : subject.nodes)
-    for (int b : subject.nodes)
-      extent = std::max(extent, (g.nominal[static_cast<size_t>(a)] - g.nominal[static_cast<size_t>(b)]).norm());
-  if (extent > kMaxTurnedGrip) return std::nullopt;
+  std::vector<Vec3> grip;
+  for (int a : subject.nodes) grip.push_back(g.nominal[static_cast<size_t>(a)]);
+  if (spread_of(grip) > kMaxTurnedGrip) return std::nullopt;
   // Which way the cloth faces now: the mean normal of the triangles at the
   // grip, turned away from the body's axis (an end held out beyond the arm
   // has no body surface of its own to face).
@@ -2070,6 +2079,52 @@ ActionResult Compiler::action(const ast::Action& a, ActionContext ctx) {
     t.target_offsets.clear();
     for (const auto& p : start_pos) t.target_offsets.push_back((p - from) * factor);
   };
+  // Each node to the ring, at its own bearing round the ring's centre, `out`
+  // beyond its surface: a hem picked up all round, or tucked all round.
+  auto onto_ring = [&](const Landmark& ring, double out) {
+    std::vector<Vec3> to;
+    for (const auto& p : start_pos) {
+      Vec3 d = p - ring.ring_center;
+      d.y() = 0;
+      if (d.norm() < 1e-9) d = Vec3::UnitZ();
+      d.normalize();
+      const double rx = std::max(ring.ring_radius_x, 1e-3), rz = std::max(ring.ring_radius_z, 1e-3);
+      const double r = 1.0 / std::sqrt((d.x() / rx) * (d.x() / rx) + (d.z() / rz) * (d.z() / rz));
+      to.push_back(ring.ring_center + d * (r + out));
+    }
+    return to;
+  };
+  // Plays a move onto a ring as two tracks: out and half-way up first, so
+  // that the nodes come up outside the cloth hanging below the ring, then
+  // onto it. Returns the ring targets.
+  auto ring_move = [&](const Landmark& ring, double out, double bulge) {
+    const std::vector<Vec3> to = onto_ring(ring, out);
+    const double t_mid = start + 0.5 * dur;
+    sched::Track first = t;
+    first.end = t_mid;
+    first.release = sched::kForever;
+    Vec3 c_mid = Vec3::Zero();
+    std::vector<Vec3> mid;
+    for (size_t k = 0; k < to.size(); ++k) {
+      Vec3 radial = to[k] - ring.ring_center;
+      radial.y() = 0;
+      mid.push_back(0.5 * (start_pos[k] + to[k]) + radial.normalized() * bulge);
+      c_mid += mid.back();
+    }
+    c_mid /= static_cast<double>(mid.size());
+    first.waypoints = {c_mid};
+    first.target_offsets.clear();
+    for (const auto& m : mid) first.target_offsets.push_back(m - c_mid);
+    add_track(first, f, a.span);
+    t.start = t_mid + 1e-6;
+    Vec3 c_to = Vec3::Zero();
+    for (const auto& q : to) c_to += q;
+    c_to /= static_cast<double>(to.size());
+    t.waypoints = {c_to};
+    t.target_offsets.clear();
+    for (const auto& q : to) t.target_offsets.push_back(q - c_to);
+    return to;
+  };
 
   switch (a.verb) {
     case ast::Verb::Pin:
@@ -2097,15 +2152,33 @@ ActionResult Compiler::action(const ast::Action& a, ActionContext ctx) {
           return res;
         }
         t.waypoints = {from + Vec3(0, *q, 0)};
+        // Raised as it is: a hem lifted by its whole length keeps its
+        // spread (gathering it would pull it through the legs); a small
+        // grip is gathered in the hand.
+        if (spread_of(start_pos) <= kMaxGatheredLift) gather(0.2);
       } else {
-        target_lm = landmark_clause("to", Landmark::Kind::Point);
+        target_lm = landmark_clause("to", std::nullopt);
         if (!target_lm) {
           res.ok = false;
           return res;
         }
+        if (target_lm->kind == Landmark::Kind::Ring) {
+          // Picked up all round and folded up to the ring, outside the
+          // cloth already there: the lungi's hem brought to the waist.
+          ring_move(*target_lm, thick * 3 + 0.01, 0.06);
+          break;
+        }
+        if (target_lm->kind != Landmark::Kind::Point) {
+          diags_.error(&f, clause(a, "to")->value->span, "D0212",
+                       fmt::format("`lift ... to` needs a point on the body or a ring round it, not the limb `{}`",
+                                   target_name))
+              .help("e.g. `lift lungi.edge.bottom to waist` (all round) or `to waist.front` (gathered there)");
+          res.ok = false;
+          return res;
+        }
         t.waypoints = paths::straight(*body_, from, target_lm->point + target_lm->normal * (thick * 3 + 0.01), clearance);
+        gather(0.2);  // a hem picked up is gathered in the hand
       }
-      gather(0.2);  // a hem picked up is gathered in the hand
       break;
     }
     case ast::Verb::Tuck: {
@@ -2125,6 +2198,19 @@ ActionResult Compiler::action(const ast::Action& a, ActionContext ctx) {
         return res;
       }
       t.kind = sched::TrackKind::Tuck;
+      if (target_lm->kind == Landmark::Kind::Ring) {
+        // Tucked all round (after a lift to the ring): each node just under
+        // the outer layer at its own bearing.
+        const std::vector<Vec3> to = onto_ring(*target_lm, thick * 1.5);
+        Vec3 c_to = Vec3::Zero();
+        for (const auto& q : to) c_to += q;
+        c_to /= static_cast<double>(to.size());
+        t.waypoints = {c_to};
+        t.target_offsets.clear();
+        for (const auto& q : to) t.target_offsets.push_back(q - c_to);
+        hands_free_after = true;
+        break;
+      }
       // Just under the outer layer: at the body surface, a little more than a layer out.
       Vec3 to = target_lm->point + target_lm->normal * (thick * 1.5);
       t.waypoints = paths::straight(*body_, from, target_lm->point + target_lm->normal * 0.04, clearance);

@@ -163,6 +163,81 @@ TEST(Placement, AThrownEndIsTurnedOverOnTheWay) {
   EXPECT_NE(sched::to_text(*c.schedule).find("turn "), std::string::npos);
 }
 
+// Where each node of a track is at its end: the path's last point plus the
+// node's final offset (nodes in the track's order).
+std::vector<Eigen::Vector3d> track_end(const sched::Track& t) {
+  std::vector<Eigen::Vector3d> out;
+  for (const auto& o : t.target_offsets) out.push_back(t.waypoints.back() + o);
+  return out;
+}
+
+double bearing(const Eigen::Vector3d& p) { return std::atan2(p.x(), p.z()); }
+
+TEST(Placement, AHemLiftedToTheWaistComesUpAllRoundAndIsTuckedAllRound) {
+  auto c = compile_text("garment lungi = rectangle(1.2 m, 0.8 m)\n  resolution 5 cm\n"
+                        "place lungi around waist\n"
+                        "lift lungi.edge.bottom to waist then tuck\n");
+  ASSERT_TRUE(c.schedule) << c.diagnostics;
+  std::vector<const sched::Track*> lifts;
+  for (const auto& t : c.schedule->tracks)
+    if (t.verb == "lift") lifts.push_back(&t);
+  const sched::Track* tuck = first_track(*c.schedule, "tuck");
+  ASSERT_EQ(lifts.size(), 2u);
+  ASSERT_NE(tuck, nullptr);
+  EXPECT_EQ(lifts[0]->nodes, tuck->nodes);
+  EXPECT_LE(lifts[0]->end, lifts[1]->start);
+  EXPECT_LE(lifts[1]->end, tuck->start);
+  // Where the hem hangs now, node by node.
+  const auto& placed = c.schedule->garments[0].initial_positions;
+  const double th = c.schedule->garments[0].material.thickness;
+  const auto up = track_end(*lifts[1]), under = track_end(*tuck), mid = track_end(*lifts[0]);
+  ASSERT_EQ(up.size(), tuck->nodes.size());
+  double spread = 0;
+  for (size_t k = 0; k < up.size(); ++k) {
+    const Eigen::Vector3d hem = placed[static_cast<size_t>(tuck->nodes[k])];
+    // Each hem node comes up to the waist (a 15 cm circle here) at its own
+    // bearing, a centimetre and three layers out, and is tucked there just
+    // under the outer layer.
+    EXPECT_NEAR(up[k].y(), 1.0, 1e-9) << k;
+    EXPECT_NEAR(std::hypot(up[k].x(), up[k].z()), 0.15 + 3 * th + 0.01, 1e-9) << k;
+    EXPECT_NEAR(std::hypot(under[k].x(), under[k].z()), 0.15 + 1.5 * th, 1e-9) << k;
+    double turn = std::abs(bearing(up[k]) - bearing(hem));
+    turn = std::min(turn, 2 * std::numbers::pi - turn);
+    EXPECT_LT(turn, 1e-6) << k;
+    // Half-way, it is out beyond the straight line from the hem to the
+    // waist: it comes up outside the cloth that hangs there.
+    const Eigen::Vector3d straight = 0.5 * (hem + up[k]);
+    EXPECT_GT(std::hypot(mid[k].x(), mid[k].z()), std::hypot(straight.x(), straight.z()) + 0.05) << k;
+    spread = std::max(spread, (up[k] - up[0]).norm());
+  }
+  // Not gathered to one point: the hem still goes round the waist.
+  EXPECT_GT(spread, 0.25);
+}
+
+TEST(Placement, ALiftGathersAHandfulButRaisesAWholeEdgeAsItLies) {
+  auto c = compile_text("garment cloth = rectangle(1.2 m, 0.8 m)\n  resolution 5 cm\n"
+                        "place cloth around waist\n"
+                        "lift cloth.corner.bottom_left by 20 cm\nrelease\n"
+                        "lift cloth.edge.bottom by 20 cm\n");
+  ASSERT_TRUE(c.schedule) << c.diagnostics;
+  std::vector<const sched::Track*> lifts;
+  for (const auto& t : c.schedule->tracks)
+    if (t.verb == "lift") lifts.push_back(&t);
+  ASSERT_EQ(lifts.size(), 2u);
+  EXPECT_FALSE(lifts[0]->target_offsets.empty()) << "a corner is gathered in the hand";
+  EXPECT_TRUE(lifts[1]->target_offsets.empty()) << "a whole edge keeps its shape";
+  EXPECT_NE(sched::to_text(*c.schedule).find("keeping shape"), std::string::npos);
+}
+
+TEST(Placement, ALiftToALimbIsAnErrorThatNamesWhatFits) {
+  auto c = compile_text("garment cloth = rectangle(1.2 m, 0.8 m)\nplace cloth around waist\n"
+                        "lift cloth.edge.bottom to left_arm\n");
+  EXPECT_FALSE(c.schedule);
+  EXPECT_NE(c.diagnostics.find("D0212"), std::string::npos) << c.diagnostics;
+  EXPECT_NE(c.diagnostics.find("a point on the body or a ring"), std::string::npos) << c.diagnostics;
+  EXPECT_NE(c.diagnostics.find("test.drape:3:"), std::string::npos) << c.diagnostics;
+}
+
 TEST(Expressions, MinAndMaxPickAQuantityOfOneKind) {
   auto c = compile_text(
       "param breadth = min(1.1 m, body.height - 80 cm, 95 cm)\n"
