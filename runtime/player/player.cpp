@@ -247,12 +247,15 @@ bool Play(const sched::Schedule& schedule, const Collider& body, PatternSource& 
         lt.start_centre /= static_cast<double>(tr.nodes.size());
         for (int n : tr.nodes) lt.captured.push_back(pos[lt.offset + static_cast<size_t>(n)] - lt.start_centre);
         if (!tr.from_current && !tr.waypoints.empty()) lt.start_centre = tr.waypoints.front();
-        // A target inside the body cannot be reached: say so, with the statement.
-        Eigen::Vector3d end_c = sched::track_centre_at(tr, lt.start_centre, tr.end);
-        if (body.distance(end_c, nullptr) < -0.01) {
+        // A target inside the body cannot be reached: say so, with the
+        // statement. Node by node: the centre of a set that goes round the
+        // body (a band round the waist) is inside it by design.
+        targets_at(lt, tr.end, &b);
+        double deepest = 0;
+        for (const auto& q : b) deepest = std::min(deepest, body.distance(q, nullptr));
+        if (deepest < -0.01) {
           r.problems.push_back({tr.id, tr.source,
-                                fmt::format("the target of `{}` is {:.1f} cm inside the body", tr.verb,
-                                            -100 * body.distance(end_c, nullptr))});
+                                fmt::format("the target of `{}` is {:.1f} cm inside the body", tr.verb, -100 * deepest)});
         }
       }
       double w0 = weight_at(tr, std::max(t0, tr.start));

@@ -184,6 +184,38 @@ TEST(Player, UnreachableTargetIsReportedWithItsStatement) {
   EXPECT_NE(r.problems[0].message.find("farther than the cloth can reach"), std::string::npos) << r.problems[0].message;
 }
 
+// A set of nodes brought round the body (a band, a hem taken up all round)
+// has its centre inside it by design: only a node's own target inside the
+// body is reported.
+TEST(Player, ATargetInsideTheBodyIsReportedNodeByNodeNotByTheCentre) {
+  const Eigen::Vector3d centre(0, 0.5, 0);
+  Sphere ball(centre, 0.15);
+  auto play = [&](double ring_radius) {
+    sched::Schedule s = flat_cloth(1.0);
+    sched::Track t = drive(s, "edge.top", "lift", 0.0, 0.5);
+    t.source = {"ring.drape", 3, 1, "lift cloth.edge.top to waist"};
+    t.waypoints = {centre};
+    for (size_t k = 0; k < t.nodes.size(); ++k) {
+      const double a = 2 * std::numbers::pi * static_cast<double>(k) / static_cast<double>(t.nodes.size());
+      t.target_offsets.emplace_back(ring_radius * std::sin(a), 0, ring_radius * std::cos(a));
+    }
+    s.tracks.push_back(t);
+    s.duration = 0.1;
+    DrapeResult r;
+    PatternLibrary lib;
+    std::string err;
+    EXPECT_TRUE(Play(s, ball, lib, PlayOptions{}, &r, &err)) << err;
+    return r;
+  };
+  DrapeResult round_it = play(0.25);
+  for (const auto& p : round_it.problems) EXPECT_EQ(p.message.find("inside the body"), std::string::npos) << p.message;
+  DrapeResult into_it = play(0.05);
+  ASSERT_FALSE(into_it.problems.empty());
+  EXPECT_EQ(into_it.problems[0].source.file, "ring.drape");
+  EXPECT_NE(into_it.problems[0].message.find("the target of `lift` is 10.0 cm inside the body"), std::string::npos)
+      << into_it.problems[0].message;
+}
+
 TEST(Player, HandsGiveRatherThanStretchTheCloth) {
   // One edge held where it is, the opposite edge pulled 1 m away over 2 s:
   // the cloth is 60 cm wide and cannot follow. The pulling hands wait
