@@ -168,8 +168,11 @@ void SelfCollision::build(const std::vector<Vec3>& x, const std::vector<Vec3>& x
                 found.push_back(t);
               }
             });
-            // In triangle order, whatever the order the cells were visited in.
+            // In triangle order, whatever the order the cells were visited
+            // in; once each (a triangle whose own cells share a bucket is
+            // listed in that bucket twice).
             std::sort(found.begin(), found.end());
+            found.erase(std::unique(found.begin(), found.end()), found.end());
             const size_t first = out.size();
             gaps.clear();
             for (int t : found) {

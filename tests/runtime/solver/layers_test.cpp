@@ -1,10 +1,14 @@
 // Layer safety: stacked and wrapped cloth must never pass through itself.
+#include <algorithm>
 #include <cmath>
+#include <random>
 
 #include <gtest/gtest.h>
 
 #include "runtime/solver/cloth_solver.h"
 #include "runtime/solver/metrics.h"
+#include "runtime/solver/self_collision.h"
+#include "runtime/solver/thread_pool.h"
 #include "tests/runtime/solver/scenes.h"
 
 namespace drape::runtime {
@@ -147,3 +151,41 @@ TEST(Layers, ThreeTurnWrapPulledTightHasNoCrossings) {
 
 }  // namespace
 }  // namespace drape::runtime
+
+// The candidate search lists each (vertex, triangle) pair once, however
+// the hash's buckets fall (a triangle whose own cells share a bucket is in
+// that bucket twice): a crumpled 20 x 20 sheet, one vertex in five about to
+// move up to 20 cm (so that its triangles' boxes cover hundreds of cells of
+// a small table), tried with twenty different crumplings.
+TEST(SelfContactSearch, EachCandidatePairIsListedOnce) {
+  const int n = 21;
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> jitter(-0.03, 0.03), far(-0.2, 0.2);
+  int checked = 0;
+  for (int trial = 0; trial < 20; ++trial) {
+    std::vector<Eigen::Vector3d> x, x_end;
+    std::vector<std::array<int, 3>> tris;
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i) {
+        x.emplace_back(0.02 * i, jitter(rng), 0.02 * j);
+        const bool fast = (i * 7 + j * 3 + trial) % 5 == 0;
+        x_end.push_back(x.back() + (fast ? Eigen::Vector3d(far(rng), far(rng), far(rng))
+                                         : Eigen::Vector3d(0.1 * jitter(rng), 0.1 * jitter(rng), 0.1 * jitter(rng))));
+      }
+    for (int j = 0; j + 1 < n; ++j)
+      for (int i = 0; i + 1 < n; ++i) {
+        const int a = j * n + i;
+        tris.push_back({a, a + 1, a + n + 1});
+        tris.push_back({a, a + n + 1, a + n});
+      }
+    drape::runtime::ThreadPool pool(1);
+    drape::runtime::SelfCollision search;
+    search.build(x, x_end, tris, 0.002, 0.003, pool);
+    std::vector<std::pair<int, int>> pairs;
+    for (const auto& c : search.contacts()) pairs.emplace_back(c.vertex, c.triangle);
+    checked += static_cast<int>(pairs.size());
+    std::sort(pairs.begin(), pairs.end());
+    EXPECT_EQ(std::adjacent_find(pairs.begin(), pairs.end()), pairs.end()) << "a pair listed twice, trial " << trial;
+  }
+  EXPECT_GT(checked, 1000);
+}
