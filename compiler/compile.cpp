@@ -2130,6 +2130,16 @@ ActionResult Compiler::action(const ast::Action& a, ActionContext ctx) {
     }
     return to;
   };
+  // Sets a track to bring its nodes (in order) to these points: the centre
+  // to their centre, each node to its own offset from it.
+  auto drive_to = [](sched::Track* track, const std::vector<Vec3>& points) {
+    Vec3 c = Vec3::Zero();
+    for (const auto& q : points) c += q;
+    c /= static_cast<double>(std::max<size_t>(points.size(), 1));
+    track->waypoints = {c};
+    track->target_offsets.clear();
+    for (const auto& q : points) track->target_offsets.push_back(q - c);
+  };
   // Plays a move onto a ring as two tracks: out and half-way up first, so
   // that the nodes come up outside the cloth hanging below the ring, then
   // onto it. Returns the ring targets.
@@ -2139,26 +2149,16 @@ ActionResult Compiler::action(const ast::Action& a, ActionContext ctx) {
     sched::Track first = t;
     first.end = t_mid;
     first.release = sched::kForever;
-    Vec3 c_mid = Vec3::Zero();
     std::vector<Vec3> mid;
     for (size_t k = 0; k < to.size(); ++k) {
       Vec3 radial = to[k] - ring.ring_center;
       radial.y() = 0;
       mid.push_back(0.5 * (start_pos[k] + to[k]) + radial.normalized() * bulge);
-      c_mid += mid.back();
     }
-    c_mid /= static_cast<double>(mid.size());
-    first.waypoints = {c_mid};
-    first.target_offsets.clear();
-    for (const auto& m : mid) first.target_offsets.push_back(m - c_mid);
+    drive_to(&first, mid);
     add_track(first, f, a.span);
     t.start = t_mid + 1e-6;
-    Vec3 c_to = Vec3::Zero();
-    for (const auto& q : to) c_to += q;
-    c_to /= static_cast<double>(to.size());
-    t.waypoints = {c_to};
-    t.target_offsets.clear();
-    for (const auto& q : to) t.target_offsets.push_back(q - c_to);
+    drive_to(&t, to);
     return to;
   };
 
@@ -2237,13 +2237,7 @@ ActionResult Compiler::action(const ast::Action& a, ActionContext ctx) {
       if (target_lm->kind == Landmark::Kind::Ring) {
         // Tucked all round (after a lift to the ring): each node just under
         // the outer layer at its own bearing.
-        const std::vector<Vec3> to = onto_ring(*target_lm, thick * 1.5);
-        Vec3 c_to = Vec3::Zero();
-        for (const auto& q : to) c_to += q;
-        c_to /= static_cast<double>(to.size());
-        t.waypoints = {c_to};
-        t.target_offsets.clear();
-        for (const auto& q : to) t.target_offsets.push_back(q - c_to);
+        drive_to(&t, onto_ring(*target_lm, thick * 1.5));
         hands_free_after = true;
         break;
       }
