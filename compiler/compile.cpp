@@ -2079,56 +2079,10 @@ ActionResult Compiler::action(const ast::Action& a, ActionContext ctx) {
     t.target_offsets.clear();
     for (const auto& p : start_pos) t.target_offsets.push_back((p - from) * factor);
   };
-  // Each node to the ring, at its own bearing round the ring's centre, `out`
-  // beyond its surface: a hem picked up all round, or tucked all round. A
-  // selection that winds round more than once (the hem of a cloth wrapped
-  // round the waist) keeps its layers in the order they are in now, each
-  // `layer_gap` further out, so no two layers are brought to one place.
+  // Each node to the ring at its own bearing, `out` beyond it, a wound
+  // hem's layers kept in order.
   auto onto_ring = [&](const Landmark& ring, double out) {
-    const size_t n = start_pos.size();
-    std::vector<Vec3> dir(n);
-    std::vector<double> bearing(n), radius(n);
-    for (size_t k = 0; k < n; ++k) {
-      Vec3 d = start_pos[k] - ring.ring_center;
-      d.y() = 0;
-      radius[k] = d.norm();
-      if (d.norm() < 1e-9) d = Vec3::UnitZ();
-      dir[k] = d.normalized();
-      bearing[k] = std::atan2(dir[k].x(), dir[k].z());
-    }
-    // Turns wound so far, along the selection's own order.
-    std::vector<int> layer(n, 0);
-    double unwrapped = 0;
-    for (size_t k = 1; k < n; ++k) {
-      double step = bearing[k] - bearing[k - 1];
-      step = std::remainder(step, 2 * std::numbers::pi);
-      unwrapped += step;
-      layer[k] = static_cast<int>(std::floor(std::abs(unwrapped) / (2 * std::numbers::pi)));
-    }
-    const int layers = n ? *std::max_element(layer.begin(), layer.end()) + 1 : 0;
-    std::vector<double> mean_r(static_cast<size_t>(layers), 0.0);
-    std::vector<int> count(static_cast<size_t>(layers), 0);
-    for (size_t k = 0; k < n; ++k) {
-      mean_r[static_cast<size_t>(layer[k])] += radius[k];
-      ++count[static_cast<size_t>(layer[k])];
-    }
-    std::vector<int> rank(static_cast<size_t>(layers));
-    for (int l = 0; l < layers; ++l) {
-      rank[static_cast<size_t>(l)] = 0;
-      for (int m = 0; m < layers; ++m)
-        if (mean_r[static_cast<size_t>(m)] * count[static_cast<size_t>(l)] <
-            mean_r[static_cast<size_t>(l)] * count[static_cast<size_t>(m)])
-          ++rank[static_cast<size_t>(l)];
-    }
-    const double layer_gap = std::max(3 * thick, 0.01);
-    std::vector<Vec3> to;
-    for (size_t k = 0; k < n; ++k) {
-      const Vec3& d = dir[k];
-      const double rx = std::max(ring.ring_radius_x, 1e-3), rz = std::max(ring.ring_radius_z, 1e-3);
-      const double r = 1.0 / std::sqrt((d.x() / rx) * (d.x() / rx) + (d.z() / rz) * (d.z() / rz));
-      to.push_back(ring.ring_center + d * (r + out + layer_gap * rank[static_cast<size_t>(layer[k])]));
-    }
-    return to;
+    return paths::onto_ring(ring, start_pos, out, std::max(3 * thick, 0.01));
   };
   // Sets a track to bring its nodes (in order) to these points: the centre
   // to their centre, each node to its own offset from it.

@@ -6,6 +6,49 @@
 
 namespace drape::compiler::paths {
 
+std::vector<Vec3> onto_ring(const Landmark& ring, const std::vector<Vec3>& points, double out, double layer_gap) {
+  const size_t n = points.size();
+  std::vector<Vec3> dir(n);
+  std::vector<double> bearing(n), radius(n);
+  for (size_t k = 0; k < n; ++k) {
+    Vec3 d = points[k] - ring.ring_center;
+    d.y() = 0;
+    radius[k] = d.norm();
+    if (radius[k] < 1e-9) d = Vec3::UnitZ();
+    dir[k] = d.normalized();
+    bearing[k] = std::atan2(dir[k].x(), dir[k].z());
+  }
+  // Whole turns wound so far, along the points' order.
+  std::vector<int> layer(n, 0);
+  double unwrapped = 0;
+  for (size_t k = 1; k < n; ++k) {
+    unwrapped += std::remainder(bearing[k] - bearing[k - 1], 2 * std::numbers::pi);
+    layer[k] = static_cast<int>(std::floor(std::abs(unwrapped) / (2 * std::numbers::pi) + 1e-6));
+  }
+  const int layers = n ? *std::max_element(layer.begin(), layer.end()) + 1 : 0;
+  std::vector<double> mean_r(static_cast<size_t>(layers), 0.0);
+  std::vector<int> count(static_cast<size_t>(layers), 0);
+  for (size_t k = 0; k < n; ++k) {
+    mean_r[static_cast<size_t>(layer[k])] += radius[k];
+    ++count[static_cast<size_t>(layer[k])];
+  }
+  for (int l = 0; l < layers; ++l) mean_r[static_cast<size_t>(l)] /= std::max(count[static_cast<size_t>(l)], 1);
+  // A layer's rank: how many layers lie inside it now.
+  std::vector<int> rank(static_cast<size_t>(layers), 0);
+  for (int l = 0; l < layers; ++l)
+    for (int m = 0; m < layers; ++m)
+      if (mean_r[static_cast<size_t>(m)] < mean_r[static_cast<size_t>(l)]) ++rank[static_cast<size_t>(l)];
+  const double rx = std::max(ring.ring_radius_x, 1e-3), rz = std::max(ring.ring_radius_z, 1e-3);
+  std::vector<Vec3> to;
+  to.reserve(n);
+  for (size_t k = 0; k < n; ++k) {
+    const Vec3& d = dir[k];
+    const double r = 1.0 / std::sqrt((d.x() / rx) * (d.x() / rx) + (d.z() / rz) * (d.z() / rz));
+    to.push_back(ring.ring_center + d * (r + out + layer_gap * rank[static_cast<size_t>(layer[k])]));
+  }
+  return to;
+}
+
 double length(const std::vector<Vec3>& points) {
   double l = 0;
   for (size_t i = 1; i < points.size(); ++i) l += (points[i] - points[i - 1]).norm();

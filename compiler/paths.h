@@ -43,6 +43,13 @@ struct ThrowPath {
 // `clearance` above it, and down the far side.
 ThrowPath throw_over(const BodyInfo& body, const Vec3& from, const Landmark& over, double clearance);
 
+// Each point taken to the ring at its own bearing round the ring's centre,
+// `out` beyond the ring (an ellipse of the ring's semi-axes): a hem lifted
+// to the waist all round. Points that wind round more than once (in their
+// order) keep their layers' order, inner to outer as they are now, each
+// layer `layer_gap` further out, so no two layers are brought to one place.
+std::vector<Vec3> onto_ring(const Landmark& ring, const std::vector<Vec3>& points, double out, double layer_gap);
+
 // Length of a polyline.
 double length(const std::vector<Vec3>& points);
 

@@ -11,6 +11,7 @@ namespace drape {
 namespace {
 
 using compiler::paths::along_chain;
+using compiler::paths::onto_ring;
 using compiler::paths::straight;
 using compiler::paths::throw_over;
 using compiler::paths::winding_turns;
@@ -35,6 +36,38 @@ TEST(Paths, WrapOfNTurnsWindsNTimesRoundTheRing) {
     cw_start.insert(cw_start.end(), cw.begin(), cw.end());
     EXPECT_NEAR(winding_turns(cw_start, waist.ring_center), -turns, 0.02);
   }
+}
+
+// A hem that winds twice round the legs, lifted to the waist: each point at
+// its own bearing, the inner turn just outside the waist, the outer turn a
+// layer further out, and no point of one turn where a point of the other is.
+TEST(Paths, OntoARingKeepsEachBearingAndTheLayersInOrder) {
+  testing::ToyBody body;
+  Landmark waist = *body.landmark("waist");  // a 15 cm circle at 1 m
+  std::vector<Vec3> hem;
+  for (int k = 0; k < 48; ++k) {
+    const double a = 2 * std::numbers::pi * k / 24.0;  // two turns, anticlockwise from above
+    const double r = 0.25 + 0.02 * k / 24.0;           // the second turn outside the first
+    hem.emplace_back(r * std::sin(a), 0.3, r * std::cos(a));
+  }
+  const double out = 0.01, gap = 0.008;
+  auto to = onto_ring(waist, hem, out, gap);
+  ASSERT_EQ(to.size(), hem.size());
+  for (size_t k = 0; k < hem.size(); ++k) {
+    EXPECT_NEAR(to[k].y(), 1.0, 1e-12);
+    EXPECT_NEAR(std::atan2(to[k].x(), to[k].z()), std::atan2(hem[k].x(), hem[k].z()), 1e-9) << k;
+    const double r = std::hypot(to[k].x(), to[k].z());
+    EXPECT_NEAR(r, k < 24 ? 0.15 + out : 0.15 + out + gap, 1e-9) << k;
+  }
+  // Wound the other way round with the first turn outside: the order follows
+  // the radii, not the direction.
+  std::vector<Vec3> reversed(hem.rbegin(), hem.rend());
+  auto back = onto_ring(waist, reversed, out, gap);
+  for (size_t k = 0; k < reversed.size(); ++k)
+    EXPECT_NEAR(std::hypot(back[k].x(), back[k].z()), k < 24 ? 0.15 + out + gap : 0.15 + out, 1e-9) << k;
+  // Less than a turn: one layer.
+  std::vector<Vec3> part(hem.begin(), hem.begin() + 20);
+  for (const auto& q : onto_ring(waist, part, out, gap)) EXPECT_NEAR(std::hypot(q.x(), q.z()), 0.15 + out, 1e-9);
 }
 
 TEST(Paths, WrapLayersGrowOutward) {
