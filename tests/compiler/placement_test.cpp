@@ -43,6 +43,14 @@ const sched::Track* first_track(const sched::Schedule& s, const std::string& ver
   return nullptr;
 }
 
+// Every track of a verb, in schedule order.
+std::vector<const sched::Track*> tracks_of(const sched::Schedule& s, const std::string& verb) {
+  std::vector<const sched::Track*> out;
+  for (const auto& t : s.tracks)
+    if (t.verb == verb) out.push_back(&t);
+  return out;
+}
+
 // Largest stretch of a grid edge of the W x H toy pattern (nodes every
 // `step`) in the garment's starting position.
 double worst_start_stretch(const sched::Garment& g, double w, double h, double step) {
@@ -142,9 +150,7 @@ TEST(Placement, AThrownEndIsTurnedOverOnTheWay) {
                         "  throw scarf.end.right over shoulder.right over 2 s\n}\n"
                         "throw scarf.edge.top over shoulder.left over 2 s\n");
   ASSERT_TRUE(c.schedule) << c.diagnostics;
-  std::vector<const sched::Track*> throws;
-  for (const auto& t : c.schedule->tracks)
-    if (t.verb == "throw") throws.push_back(&t);
+  const auto throws = tracks_of(*c.schedule, "throw");
   ASSERT_EQ(throws.size(), 3u);
   const sched::Track& left = *throws[0];
   const sched::Track& right = *throws[1];
@@ -178,9 +184,7 @@ TEST(Placement, AHemLiftedToTheWaistComesUpAllRoundAndIsTuckedAllRound) {
                         "place lungi around waist\n"
                         "lift lungi.edge.bottom to waist then tuck\n");
   ASSERT_TRUE(c.schedule) << c.diagnostics;
-  std::vector<const sched::Track*> lifts;
-  for (const auto& t : c.schedule->tracks)
-    if (t.verb == "lift") lifts.push_back(&t);
+  const auto lifts = tracks_of(*c.schedule, "lift");
   const sched::Track* tuck = first_track(*c.schedule, "tuck");
   ASSERT_EQ(lifts.size(), 2u);
   ASSERT_NE(tuck, nullptr);
@@ -220,9 +224,7 @@ TEST(Placement, ALiftGathersAHandfulButRaisesAWholeEdgeAsItLies) {
                         "lift cloth.corner.bottom_left by 20 cm\nrelease\n"
                         "lift cloth.edge.bottom by 20 cm\n");
   ASSERT_TRUE(c.schedule) << c.diagnostics;
-  std::vector<const sched::Track*> lifts;
-  for (const auto& t : c.schedule->tracks)
-    if (t.verb == "lift") lifts.push_back(&t);
+  const auto lifts = tracks_of(*c.schedule, "lift");
   ASSERT_EQ(lifts.size(), 2u);
   EXPECT_FALSE(lifts[0]->target_offsets.empty()) << "a corner is gathered in the hand";
   EXPECT_TRUE(lifts[1]->target_offsets.empty()) << "a whole edge keeps its shape";
