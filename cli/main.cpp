@@ -52,8 +52,6 @@ void add_body_options(CLI::App* cmd, CommonScriptOptions& o) {
   cmd->add_option("--preset", o.preset, "Built-in body preset: default, slim, broad, tall, short, child");
 }
 
-// Reads, parses and compiles one script; prints diagnostics. Returns an exit code
-// (0 when the schedule is ready).
 // " (near shoulder.left)": the point landmark nearest to p, for saying
 // where in the drape something happened; empty when the body has none.
 std::string nearest_point_landmark(const runtime::Body& body, const Eigen::Vector3d& p) {
@@ -71,6 +69,8 @@ std::string nearest_point_landmark(const runtime::Body& body, const Eigen::Vecto
   return best.empty() ? "" : fmt::format(" (near {})", best);
 }
 
+// Reads, parses and compiles one script; prints diagnostics. Returns an exit code
+// (0 when the schedule is ready).
 int load_and_compile(const std::string& arg, const CommonScriptOptions& o, runtime::BodyLibrary& bodies,
                      runtime::PatternLibrary& patterns, Compiled* out, std::string* path_out = nullptr) {
   std::string msg;
