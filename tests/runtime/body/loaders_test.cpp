@@ -133,7 +133,11 @@ TEST(LoadTest, MakeHumanObjWithAndWithoutSkeleton) {
 
 class BadInputTest : public ::testing::Test {
  protected:
-  fs::path dir_ = fs::temp_directory_path() / "drape_body_bad_input";
+  // One folder per test: ctest runs the tests of this fixture in parallel,
+  // and one's TearDown must not delete another's files.
+  fs::path dir_ = fs::temp_directory_path() /
+                  (std::string("drape_body_bad_input_") +
+                   ::testing::UnitTest::GetInstance()->current_test_info()->name());
   void SetUp() override { fs::create_directories(dir_); }
   void TearDown() override { fs::remove_all(dir_); }
   std::string write(const std::string& name, const std::string& text) {
