@@ -84,6 +84,10 @@ target_link_libraries(drape_runtime_player PUBLIC drape_compiler drape_runtime_b
 add_library(drape_runtime INTERFACE)
 target_link_libraries(drape_runtime INTERFACE drape_runtime_player)
 
+# Sketches (strokes on a picture -> a style); on top of the stages, used by cli/ only.
+drape_library(drape_sketch sketch)
+target_link_libraries(drape_sketch PUBLIC drape_lang drape_runtime_io drape_thirdparty nlohmann_json::nlohmann_json fmt::fmt)
+
 add_subdirectory(cli)
 if(DRAPE_BUILD_TESTS)
   enable_testing()

@@ -1,5 +1,5 @@
 file(GLOB _srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_executable(drape ${_srcs})
-target_link_libraries(drape PRIVATE drape_runtime CLI11::CLI11 drape_warnings)
+target_link_libraries(drape PRIVATE drape_runtime drape_sketch CLI11::CLI11 drape_warnings)
 target_compile_definitions(drape PRIVATE DRAPE_VERSION="${PROJECT_VERSION}" DRAPE_STDLIB_DIR="${PROJECT_SOURCE_DIR}/stdlib")
 set_target_properties(drape PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

@@ -16,6 +16,7 @@
 #include "cli/diff_command.h"
 #include "cli/driver.h"
 #include "cli/fmt_command.h"
+#include "cli/sketch_command.h"
 #include "compiler/schedule_io.h"
 #include "compiler/units.h"
 #include "lang/parse.h"
@@ -208,6 +209,11 @@ int main(int argc, char** argv) {
   newc->add_option("name", new_name, "The new style's name (writes NAME.drape)")->required();
   newc->add_option("--from", new_from, "The standard style to start from")->required();
 
+  // ---------------------------------------------------------------- sketch
+  SketchOptions sketch_opts;
+  CLI::App* sketch_new = nullptr;
+  auto* sketchc = add_sketch_command(app, sketch_opts, &sketch_new);
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -398,6 +404,8 @@ int main(int argc, char** argv) {
     else std::cout << sched::to_text(*c.schedule);
     return kExitOk;
   }
+
+  if (*sketchc) return *sketch_new ? run_sketch_new(sketch_opts, bodies) : run_sketch(sketch_opts, bodies);
 
   if (*fmtc) return run_fmt(fmt_files, fmt_check, fmt_diff, std::cout, std::cerr);
 
