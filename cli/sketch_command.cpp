@@ -20,7 +20,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr double kPixelsPerMetre = 300;
+constexpr double kPixelsPerMetre = 300;     // the page
+constexpr double kPicturePixelsPerMetre = 150;  // --png: small enough for docs
 
 bool folder_exists_for(const std::string& out) {
   const fs::path parent = fs::path(out).parent_path();
@@ -157,7 +158,7 @@ int run_sketch(const SketchOptions& o, runtime::BodyLibrary& bodies) {
   const std::string script = sketch::write_script(r, so);
   std::string err;
   if (!o.png.empty()) {
-    const sketch::BodyViews views = sketch::render_body_views(*body, kPixelsPerMetre);
+    const sketch::BodyViews views = sketch::render_body_views(*body, kPicturePixelsPerMetre);
     if (!runtime::write_png(sketch::strokes_picture(views, *strokes, sb.waist_height), o.png, &err)) {
       std::cerr << "drape: " << err << "\n";
       return kExitUsage;

@@ -35,3 +35,19 @@ if command -v npm > /dev/null && npm install --silent --no-audit --no-fund --pre
 else
   echo "test: warning: npm or the gltf-validator package is not available; glTF validation skipped" >&2
 fi
+
+# The sketch page in headless Chromium: load a picture, draw the five strokes,
+# save, and the saved strokes through `drape sketch` and `drape check`.
+chromium=${CHROMIUM:-/usr/bin/chromium}
+if [ ! -x "$chromium" ] && [ "${DRAPE_SKIP_INSTALL:-0}" != 1 ]; then
+  sudo=""
+  [ "$(id -u)" -ne 0 ] && sudo="sudo"
+  { $sudo apt-get update -qq && DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends chromium; } > /dev/null 2>&1 || true
+fi
+if [ -x "$chromium" ] && command -v npm > /dev/null \
+   && npm install --silent --no-audit --no-fund --prefix "$build_dir/node" playwright-core > /dev/null 2>&1; then
+  CHROMIUM="$chromium" NODE_PATH="$build_dir/node/node_modules" \
+    node scripts/sketch_browser_test.js "$build_dir/drape" "$build_dir/ci/sketch"
+else
+  echo "test: warning: chromium or the playwright-core package is not available; the sketch page's browser test skipped" >&2
+fi

@@ -29,6 +29,7 @@ constexpr const char* kPage = R"HTML(<!doctype html>
   #kinds .swatch { display: inline-block; width: 10px; height: 10px; border-radius: 5px; margin-right: 5px; }
   #kinds .done::after { content: " \2713"; }
   button { font: inherit; padding: 4px 10px; }
+  #toolbar .group { display: flex; flex-wrap: wrap; gap: 6px 14px; align-items: center; }
   #hint { margin: 6px 14px; min-height: 1.4em; }
   main { display: flex; gap: 12px; padding: 0 14px 14px; align-items: flex-start; flex-wrap: wrap; }
   figure { margin: 0; }
@@ -46,12 +47,14 @@ constexpr const char* kPage = R"HTML(<!doctype html>
 </header>
 <div id="toolbar" role="toolbar">
   <fieldset id="kinds" aria-label="What to draw"></fieldset>
-  <label>Picture <input type="file" id="picture" accept="image/*"></label>
-  <label>Size <input type="range" id="pic-size" min="10" max="400" value="100"></label>
-  <label>See-through <input type="range" id="pic-opacity" min="10" max="100" value="55"></label>
   <button id="undo" title="Undo (Ctrl+Z)">Undo</button>
   <button id="clear">Clear</button>
   <button id="save">Save</button>
+  <span class="group">
+    <label>Picture <input type="file" id="picture" accept="image/*"></label>
+    <label>Size <input type="range" id="pic-size" min="10" max="400" value="100"></label>
+    <label>See-through <input type="range" id="pic-opacity" min="10" max="100" value="55"></label>
+  </span>
 </div>
 <p id="hint"></p>
 <main>
@@ -196,7 +199,8 @@ for (const view of Object.values(views)) {
       }
       state.drawing = { kind: k.id, view: view.name, points: [toBody(view, px[0], px[1])], id: e.pointerId, last: px };
     }
-    c.setPointerCapture(e.pointerId);
+    // Keep the pointer while it draws, even off the canvas (synthetic events have no capture).
+    try { c.setPointerCapture(e.pointerId); } catch (_) {}
     e.preventDefault();
   });
   c.addEventListener("pointermove", e => {
