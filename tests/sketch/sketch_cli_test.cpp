@@ -75,8 +75,10 @@ TEST_F(SketchCli, EveryCaseBecomesAFormattedScriptThatCompiles) {
   std::string scripts;
   for (const char* style : {"wrap_around", "lungi", "sari_monk", "dhoti_pleated", "dhoti_tucked_back", "kshatriya"}) {
     const std::string out = path(std::string("my_") + style + ".drape");
-    Result r = drape("sketch " + src(std::string("tests/sketch/cases/") + style + ".json") + " -o " + out);
+    const std::string png = path(std::string(style) + ".png");
+    Result r = drape("sketch " + src(std::string("tests/sketch/cases/") + style + ".json") + " -o " + out + " --png " + png);
     ASSERT_EQ(r.code, 0) << r.out;
+    EXPECT_EQ(read(png).substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8)) << "--png draws the strokes";
     EXPECT_NE(r.out.find(std::string("(") + style + ": length = "), std::string::npos) << r.out;
     const std::string text = read(out);
     EXPECT_NE(text.find(std::string("use ") + style + " with length = "), std::string::npos) << text;
