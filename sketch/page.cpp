@@ -21,7 +21,8 @@ constexpr const char* kPage = R"HTML(<!doctype html>
   h1 { font-size: 18px; margin: 0; }
   #toolbar { display: flex; flex-wrap: wrap; gap: 6px 14px; align-items: center; padding: 8px 14px;
              position: sticky; top: 0; background: #f4f3ef; border-bottom: 1px solid #ccc; z-index: 1; }
-  #kinds { display: flex; gap: 4px; border: 0; padding: 0; margin: 0; }
+  #kinds { display: flex; flex-wrap: wrap; gap: 4px; border: 0; padding: 0; margin: 0; }
+  #kinds label { white-space: nowrap; }
   #kinds label { border: 1px solid #999; border-radius: 4px; padding: 4px 8px; cursor: pointer; user-select: none;
                  background: #fff; }
   #kinds input { position: absolute; opacity: 0; pointer-events: none; }
