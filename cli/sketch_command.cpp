@@ -20,7 +20,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr double kPixelsPerMetre = 300;     // the page
+constexpr double kPixelsPerMetre = 300;         // the page
 constexpr double kPicturePixelsPerMetre = 150;  // --png: small enough for docs
 
 bool folder_exists_for(const std::string& out) {
@@ -34,7 +34,7 @@ bool folder_exists_for(const std::string& out) {
 std::string describe(const sketch::SketchBodyRef& ref) {
   if (!ref.file.empty()) return fmt::format("the body `{}`", fs::path(ref.file).filename().string());
   return ref.preset.empty() || ref.preset == "default" ? "the default mannequin"
-                                                        : fmt::format("the `{}` mannequin", ref.preset);
+                                                       : fmt::format("the `{}` mannequin", ref.preset);
 }
 
 const runtime::Body* load_body(const sketch::SketchBodyRef& ref, runtime::BodyLibrary& bodies) {
@@ -45,7 +45,8 @@ const runtime::Body* load_body(const sketch::SketchBodyRef& ref, runtime::BodyLi
   BodyChoice choice{ref.file, ref.preset};
   std::string err;
   const runtime::Body* body = bodies.body(choice.spec(), &err);
-  if (!body) std::cerr << "drape: " << err << "\n";
+  if (!body)
+    std::cerr << "drape: " << err << "\n";
   else if (!body->is_human()) {
     std::cerr << "drape: a sketch needs a human body (with a waist and legs), not a simple solid\n";
     return nullptr;
@@ -56,7 +57,8 @@ const runtime::Body* load_body(const sketch::SketchBodyRef& ref, runtime::BodyLi
 }  // namespace
 
 CLI::App* add_sketch_command(CLI::App& app, SketchOptions& o, CLI::App** new_command) {
-  auto* sk = app.add_subcommand("sketch", "Read strokes drawn on the sketch page as a style (`drape sketch new` writes the page)");
+  auto* sk = app.add_subcommand(
+      "sketch", "Read strokes drawn on the sketch page as a style (`drape sketch new` writes the page)");
   sk->add_option("strokes", o.strokes, "The strokes the page saved (strokes.json)");
   sk->add_option("-o,--output", o.output, "Where to write the script (default: beside the strokes, NAME.drape)");
   sk->add_option("--body", o.body_file, "The body the strokes were drawn on (default: the one the strokes name)");
@@ -113,9 +115,10 @@ int run_sketch(const SketchOptions& o, runtime::BodyLibrary& bodies) {
     bool known = false;
     for (const auto& row : sketch::decision_table()) known = known || row.style == o.style;
     if (!known) {
-      std::cerr << fmt::format("drape: `--style {}`: not one of the sketch's styles (dhoti_pleated, "
-                               "dhoti_tucked_back, kshatriya, lungi, sari_monk, wrap_around)\n",
-                               o.style);
+      std::cerr << fmt::format(
+          "drape: `--style {}`: not one of the sketch's styles (dhoti_pleated, "
+          "dhoti_tucked_back, kshatriya, lungi, sari_monk, wrap_around)\n",
+          o.style);
       return kExitUsage;
     }
   }
@@ -134,10 +137,11 @@ int run_sketch(const SketchOptions& o, runtime::BodyLibrary& bodies) {
   const std::optional<std::string> forced = o.style.empty() ? std::nullopt : std::optional<std::string>(o.style);
   sketch::Interpretation r = sketch::interpret(*features, sb, forced);
   if (!r.confident && !r.forced) {
-    errors.push_back(fmt::format("{}: error: the sketch fits no style well: the nearest are `{}` (distance {:.2f}) "
-                                 "and `{}` ({:.2f}); a clear sketch is within {:.2f} of one style",
-                                 name, r.ranking[0].style, r.ranking[0].distance, r.ranking[1].style,
-                                 r.ranking[1].distance, sketch::kConfident));
+    errors.push_back(
+        fmt::format("{}: error: the sketch fits no style well: the nearest are `{}` (distance {:.2f}) "
+                    "and `{}` ({:.2f}); a clear sketch is within {:.2f} of one style",
+                    name, r.ranking[0].style, r.ranking[0].distance, r.ranking[1].style, r.ranking[1].distance,
+                    sketch::kConfident));
     for (const auto& d : sketch::doubts(*features)) errors.push_back(fmt::format("  note: {}", d));
     errors.push_back(fmt::format("  help: draw the strokes again, or choose with `--style {}` or `--style {}`",
                                  r.ranking[0].style, r.ranking[1].style));

@@ -13,8 +13,8 @@ struct SketchOptions {
   std::string strokes;  // the strokes file (`drape sketch FILE`)
   std::string output;   // -o: the page (new) or the script
   std::string body_file, preset;
-  std::string style;    // --style: choose this style when the sketch is ambiguous
-  std::string png;      // --png: a picture of the strokes on the body
+  std::string style;  // --style: choose this style when the sketch is ambiguous
+  std::string png;    // --png: a picture of the strokes on the body
 };
 
 // Adds `sketch` (and its `new`) to `app`; returns the `sketch` subcommand.

@@ -38,19 +38,48 @@ const std::vector<StyleRule>& decision_table() {
   // length_girths: the style's default length over the default body's waist
   // girth (0.90 m), so the default waist gives the style's default length.
   static const std::vector<StyleRule> table = {
-      {"wrap_around", "Simple wrap-around", 0, 0, 0, 0, 3.5 / 0.9, 1, {"turns"},
-       "one bottom boundary, straight; the garment stops at the waist"},
-      {"lungi", "Lungi, household style", 0, 1, 1, 0, 2.0 / 0.9, 2, {},
-       "one bottom boundary, curved (the hem picked up and tucked at the waist, so the cloth hangs double)"},
-      {"sari_monk", "Sari, monk style", 0, 0, 0, 1, 5.5 / 0.9, 1, {"turns"},
-       "one bottom boundary, straight; the height stroke goes on up to the shoulder (the end thrown over it)"},
-      {"dhoti_pleated", "Simple pleated dhoti", 1, 0, 0, 0, 4.5 / 0.9, 1, {"pleats", "pleat_depth"},
-       "two bottom boundaries, both straight (both legs' hems fall as they hang)"},
-      {"dhoti_tucked_back", "Pleated dhoti, tucked at the back", 1, 0, 1, 0, 4.5 / 0.9, 1, {"pleats", "pleat_depth"},
-       "two bottom boundaries, one straight (the pleated end hangs) and one curved (the other end taken between the "
-       "legs)"},
-      {"kshatriya", "Dhoti, Kshatriya style", 1, 1, 1, 0, 4.5 / 0.9, 1, {},
-       "two bottom boundaries, both curved (both ends taken between the legs and tucked behind)"},
+      {.style = "wrap_around",
+       .title = "Simple wrap-around",
+       .length_girths = 3.5 / 0.9,
+       .kept = {"turns"},
+       .reading = "one bottom boundary, straight; the garment stops at the waist"},
+      {.style = "lungi",
+       .title = "Lungi, household style",
+       .curved_min = 1,
+       .curved_max = 1,
+       .length_girths = 2.0 / 0.9,
+       .breadth_heights = 2,
+       .kept = {},
+       .reading = "one bottom boundary, curved (the hem picked up and tucked at the waist, so the cloth hangs double)"},
+      {.style = "sari_monk",
+       .title = "Sari, monk style",
+       .shoulder = 1,
+       .length_girths = 5.5 / 0.9,
+       .kept = {"turns"},
+       .reading =
+           "one bottom boundary, straight; the height stroke goes on up to the shoulder (the end thrown over it)"},
+      {.style = "dhoti_pleated",
+       .title = "Simple pleated dhoti",
+       .two = 1,
+       .length_girths = 4.5 / 0.9,
+       .kept = {"pleats", "pleat_depth"},
+       .reading = "two bottom boundaries, both straight (both legs' hems fall as they hang)"},
+      {.style = "dhoti_tucked_back",
+       .title = "Pleated dhoti, tucked at the back",
+       .two = 1,
+       .curved_max = 1,
+       .length_girths = 4.5 / 0.9,
+       .kept = {"pleats", "pleat_depth"},
+       .reading = "two bottom boundaries, one straight (the pleated end hangs) and one curved (the other end taken "
+                  "between the legs)"},
+      {.style = "kshatriya",
+       .title = "Dhoti, Kshatriya style",
+       .two = 1,
+       .curved_min = 1,
+       .curved_max = 1,
+       .length_girths = 4.5 / 0.9,
+       .kept = {},
+       .reading = "two bottom boundaries, both curved (both ends taken between the legs and tucked behind)"},
   };
   return table;
 }
@@ -93,17 +122,18 @@ std::optional<Features> measure(const StrokeSet& set, const SketchBody& body, co
     }
     const char axis = s.view == View::Front ? 'x' : 'z';
     if (nearest > 0.10) {
-      fail(fmt::format("{} lies off the body: its nearest point is {:.2f} m outside the body in the {} view; draw "
-                       "it over the body, {}",
-                       named(s), nearest, view_name(s.view), kind_hint(s.kind)));
+      fail(
+          fmt::format("{} lies off the body: its nearest point is {:.2f} m outside the body in the {} view; draw "
+                      "it over the body, {}",
+                      named(s), nearest, view_name(s.view), kind_hint(s.kind)));
     } else if (outside(box, pts[worst]) > 0.30) {
       // Name the point as it is in the file (the first point at that place).
       size_t in_file = 0;
       while (in_file < s.points.size() && (s.points[in_file] - pts[worst]).norm() > 1e-6) ++in_file;
-      fail(fmt::format("{}, point {} at ({} = {:.2f}, y = {:.2f}) m is {:.2f} m off the body; draw the stroke "
-                       "again over the body, {}",
-                       named(s), in_file + 1, axis, pts[worst].x(), pts[worst].y(), outside(box, pts[worst]),
-                       kind_hint(s.kind)));
+      fail(fmt::format(
+          "{}, point {} at ({} = {:.2f}, y = {:.2f}) m is {:.2f} m off the body; draw the stroke "
+          "again over the body, {}",
+          named(s), in_file + 1, axis, pts[worst].x(), pts[worst].y(), outside(box, pts[worst]), kind_hint(s.kind)));
     }
   }
   if (errors->size() > before) return std::nullopt;
@@ -125,10 +155,11 @@ std::optional<Features> measure(const StrokeSet& set, const SketchBody& body, co
   };
   auto near_waist = [&](const Stroke& s, double y) {
     if (std::abs(y - body.waist_height) <= 0.25) return true;
-    fail(fmt::format("{} runs at y = {:.2f} m, {:.2f} m {} the body's waist ({:.2f} m): move the picture so its "
-                     "waistline meets the body's waist (the dashed line) and draw it {}",
-                     named(s), y, std::abs(y - body.waist_height), y > body.waist_height ? "above" : "below",
-                     body.waist_height, kind_hint(s.kind)));
+    fail(
+        fmt::format("{} runs at y = {:.2f} m, {:.2f} m {} the body's waist ({:.2f} m): move the picture so its "
+                    "waistline meets the body's waist (the dashed line) and draw it {}",
+                    named(s), y, std::abs(y - body.waist_height), y > body.waist_height ? "above" : "below",
+                    body.waist_height, kind_hint(s.kind)));
     return false;
   };
 
@@ -242,30 +273,33 @@ Interpretation interpret(const Features& f, const SketchBody& body, const std::o
   const double breadth = std::min(drawn_breadth, body.waist_height - kFloorClearance);
   r.params.push_back({"breadth", round_to(breadth, 0.01), true});
 
-  r.inferred.push_back(fmt::format("waist ellipse {} by {} ({} round) at y = {:.2f} m, from the width and depth strokes",
-                                   cm(2 * f.waist_a), cm(2 * f.waist_b), cm(f.perimeter), f.waist_y));
-  r.inferred.push_back(fmt::format("garment height {}, waistline to hem, from the height stroke", cm(f.garment_height)));
+  r.inferred.push_back(
+      fmt::format("waist ellipse {} by {} ({} round) at y = {:.2f} m, from the width and depth strokes",
+                  cm(2 * f.waist_a), cm(2 * f.waist_b), cm(f.perimeter), f.waist_y));
+  r.inferred.push_back(
+      fmt::format("garment height {}, waistline to hem, from the height stroke", cm(f.garment_height)));
   if (f.shoulder >= 0.5)
-    r.inferred.push_back(fmt::format("the height stroke goes on up to y = {:.2f} m, over the body to the shoulder",
-                                     f.height_top));
+    r.inferred.push_back(
+        fmt::format("the height stroke goes on up to y = {:.2f} m, over the body to the shoulder", f.height_top));
   if (f.bottoms.size() == 2 && f.two >= 0.5) {
     const bool first_is_left = (f.bottoms[0].x_min + f.bottoms[0].x_max) > (f.bottoms[1].x_min + f.bottoms[1].x_max);
     const BottomMeasure& left = first_is_left ? f.bottoms[0] : f.bottoms[1];
     const BottomMeasure& right = first_is_left ? f.bottoms[1] : f.bottoms[0];
-    r.inferred.push_back(fmt::format("two bottom boundaries, the legs wrapped separately: the left leg's {} (bend "
-                                     "{:.3f}), the right leg's {} (bend {:.3f})",
-                                     straight_or_curved(left.curved), left.fit.bend, straight_or_curved(right.curved),
-                                     right.fit.bend));
+    r.inferred.push_back(
+        fmt::format("two bottom boundaries, the legs wrapped separately: the left leg's {} (bend "
+                    "{:.3f}), the right leg's {} (bend {:.3f})",
+                    straight_or_curved(left.curved), left.fit.bend, straight_or_curved(right.curved), right.fit.bend));
   } else {
     r.inferred.push_back(fmt::format("one bottom boundary, {} (bend {:.3f})", straight_or_curved(f.bottoms[0].curved),
                                      f.bottoms[0].fit.bend));
   }
-  r.inferred.push_back(fmt::format("length {:.2f} × the waist's round; breadth {} × the garment height", rule->length_girths,
-                                   rule->breadth_heights));
+  r.inferred.push_back(fmt::format("length {:.2f} × the waist's round; breadth {} × the garment height",
+                                   rule->length_girths, rule->breadth_heights));
   if (breadth < drawn_breadth)
-    r.inferred.push_back(fmt::format("breadth kept to {}, {} less than the waist's height, as the stdlib styles do "
-                                     "(the sketch's {} would pile on the floor)",
-                                     cm(breadth), cm(kFloorClearance), cm(drawn_breadth)));
+    r.inferred.push_back(
+        fmt::format("breadth kept to {}, {} less than the waist's height, as the stdlib styles do "
+                    "(the sketch's {} would pile on the floor)",
+                    cm(breadth), cm(kFloorClearance), cm(drawn_breadth)));
 
   r.not_in_style.push_back(fmt::format("the waist ellipse itself (the style wraps the body's own waist, {} by {})",
                                        cm(body.waist_width), cm(body.waist_depth)));
@@ -282,22 +316,25 @@ std::vector<std::string> doubts(const Features& f) {
   std::vector<std::string> out;
   for (const auto& b : f.bottoms)
     if (b.curved > 0 && b.curved < 1)
-      out.push_back(fmt::format("the `{}` stroke is neither clearly straight nor clearly curved (bend {:.3f}: straight "
-                                "below {:.3f}, curved above {:.3f})",
-                                kind_name(b.kind), b.fit.bend, kStraightBend, kCurvedBend));
+      out.push_back(
+          fmt::format("the `{}` stroke is neither clearly straight nor clearly curved (bend {:.3f}: straight "
+                      "below {:.3f}, curved above {:.3f})",
+                      kind_name(b.kind), b.fit.bend, kStraightBend, kCurvedBend));
   if (f.shoulder > 0 && f.shoulder < 1)
-    out.push_back(fmt::format("the `height` stroke stops between the waist and the shoulder (its top at y = {:.2f} m "
-                              "is {:.0f} % of the way up; below {:.0f} % it stops at the waist, above {:.0f} % it goes "
-                              "over the shoulder)",
-                              f.height_top, 100 * f.reach, 100 * kWaistReach, 100 * kShoulderReach));
+    out.push_back(
+        fmt::format("the `height` stroke stops between the waist and the shoulder (its top at y = {:.2f} m "
+                    "is {:.0f} % of the way up; below {:.0f} % it stops at the waist, above {:.0f} % it goes "
+                    "over the shoulder)",
+                    f.height_top, 100 * f.reach, 100 * kWaistReach, 100 * kShoulderReach));
   if (f.bottoms.size() == 2 && f.two > 0 && f.two < 1)
-    out.push_back(fmt::format("the two bottom strokes overlap too much for two legs and too little for one hem "
-                              "(draw one per leg, side by side, or only the first along the whole hem)"));
+    out.push_back(
+        fmt::format("the two bottom strokes overlap too much for two legs and too little for one hem "
+                    "(draw one per leg, side by side, or only the first along the whole hem)"));
   if (out.empty())
-    out.push_back(fmt::format("no style shows these together: {} bottom boundar{}{}, {}",
-                              f.two >= 0.5 ? "two" : "one", f.two >= 0.5 ? "ies" : "y",
-                              f.bottoms.empty() ? "" : (f.bottoms[0].curved >= 0.5 ? ", curved" : ", straight"),
-                              f.shoulder >= 0.5 ? "the height stroke up to the shoulder" : "the garment stopping at the waist"));
+    out.push_back(fmt::format(
+        "no style shows these together: {} bottom boundar{}{}, {}", f.two >= 0.5 ? "two" : "one",
+        f.two >= 0.5 ? "ies" : "y", f.bottoms.empty() ? "" : (f.bottoms[0].curved >= 0.5 ? ", curved" : ", straight"),
+        f.shoulder >= 0.5 ? "the height stroke up to the shoulder" : "the garment stopping at the waist"));
   return out;
 }
 

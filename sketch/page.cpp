@@ -353,12 +353,12 @@ bool make_page(const BodyViews& views, const SketchBody& body, const SketchBodyR
     const BodyView& bv = views.of(v);
     std::string png;
     if (!runtime::png_bytes(bv.image, &png, error)) return false;
-    cfg["views"][std::string(view_name(v))] = {{"width", bv.image.width},   {"height", bv.image.height},
-                                               {"centre_h", bv.centre_h},   {"centre_y", bv.centre_y},
-                                               {"sign", bv.sign},           {"image", "data:image/png;base64," + base64(png)}};
+    cfg["views"][std::string(view_name(v))] = {
+        {"width", bv.image.width}, {"height", bv.image.height}, {"centre_h", bv.centre_h},
+        {"centre_y", bv.centre_y}, {"sign", bv.sign},           {"image", "data:image/png;base64," + base64(png)}};
   }
-  for (StrokeKind k : {StrokeKind::Width, StrokeKind::Depth, StrokeKind::Height, StrokeKind::FirstBottom,
-                       StrokeKind::SecondBottom})
+  for (StrokeKind k :
+       {StrokeKind::Width, StrokeKind::Depth, StrokeKind::Height, StrokeKind::FirstBottom, StrokeKind::SecondBottom})
     cfg["colors"][std::string(kind_name(k))] = stroke_color(k);
   // "</" cannot close the script element from inside the JSON.
   std::string config = cfg.dump();

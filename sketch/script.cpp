@@ -63,8 +63,8 @@ std::string write_script(const Interpretation& r, const ScriptOptions& o) {
                            rule ? rule->title : r.style));
   if (rule) comment(out, fmt::format("The strokes show {}.", rule->reading));
   if (r.forced) {
-    comment(out, fmt::format("The style was chosen with `--style {}`; the sketch's nearest were `{}` and `{}`.", r.style,
-                             r.ranking[0].style, r.ranking[1].style));
+    comment(out, fmt::format("The style was chosen with `--style {}`; the sketch's nearest were `{}` and `{}`.",
+                             r.style, r.ranking[0].style, r.ranking[1].style));
   }
   out << "#\n# Inferred from the strokes:\n";
   for (const auto& line : r.inferred) comment(out, line, "- ", "  ");

@@ -45,11 +45,16 @@ const Stroke* StrokeSet::find(StrokeKind kind) const {
 
 std::string_view kind_name(StrokeKind kind) {
   switch (kind) {
-    case StrokeKind::Width: return "width";
-    case StrokeKind::Depth: return "depth";
-    case StrokeKind::Height: return "height";
-    case StrokeKind::FirstBottom: return "first_bottom";
-    case StrokeKind::SecondBottom: return "second_bottom";
+    case StrokeKind::Width:
+      return "width";
+    case StrokeKind::Depth:
+      return "depth";
+    case StrokeKind::Height:
+      return "height";
+    case StrokeKind::FirstBottom:
+      return "first_bottom";
+    case StrokeKind::SecondBottom:
+      return "second_bottom";
   }
   return "?";
 }
@@ -62,11 +67,16 @@ std::optional<StrokeKind> kind_from_name(std::string_view name) {
 
 std::string_view kind_hint(StrokeKind kind) {
   switch (kind) {
-    case StrokeKind::Width: return "across the front view along the garment's waistline, from one side to the other";
-    case StrokeKind::Depth: return "across the side view along the body's waist, from back to front";
-    case StrokeKind::Height: return "down the front view along the garment's left or right edge, from the waistline to the hem";
-    case StrokeKind::FirstBottom: return "along the garment's lower edge in the front view";
-    case StrokeKind::SecondBottom: return "along the second lower edge (the other leg) in the front view";
+    case StrokeKind::Width:
+      return "across the front view along the garment's waistline, from one side to the other";
+    case StrokeKind::Depth:
+      return "across the side view along the body's waist, from back to front";
+    case StrokeKind::Height:
+      return "down the front view along the garment's left or right edge, from the waistline to the hem";
+    case StrokeKind::FirstBottom:
+      return "along the garment's lower edge in the front view";
+    case StrokeKind::SecondBottom:
+      return "along the second lower edge (the other leg) in the front view";
   }
   return "";
 }
@@ -109,9 +119,12 @@ std::optional<StrokeSet> read_strokes(std::string_view text, const std::string& 
   StrokeSet set;
   if (doc.contains("body")) {
     const json& b = doc["body"];
-    if (b.is_object() && b.contains("preset") && b["preset"].is_string()) set.body.preset = b["preset"];
-    else if (b.is_object() && b.contains("file") && b["file"].is_string()) set.body.file = b["file"];
-    else fail("`body` must be {\"preset\": NAME} or {\"file\": PATH}");
+    if (b.is_object() && b.contains("preset") && b["preset"].is_string())
+      set.body.preset = b["preset"];
+    else if (b.is_object() && b.contains("file") && b["file"].is_string())
+      set.body.file = b["file"];
+    else
+      fail("`body` must be {\"preset\": NAME} or {\"file\": PATH}");
   }
   if (!doc.contains("strokes") || !doc["strokes"].is_array()) {
     fail("no `strokes` list: draw the strokes on the sketch page and press Save");
@@ -182,8 +195,10 @@ std::optional<StrokeSet> read_strokes(std::string_view text, const std::string& 
 
 std::string write_strokes_json(const StrokeSet& set) {
   json doc = {{"format", "drape-sketch"}, {"version", 1}, {"units", "m"}};
-  if (!set.body.file.empty()) doc["body"] = {{"file", set.body.file}};
-  else if (!set.body.preset.empty()) doc["body"] = {{"preset", set.body.preset}};
+  if (!set.body.file.empty())
+    doc["body"] = {{"file", set.body.file}};
+  else if (!set.body.preset.empty())
+    doc["body"] = {{"preset", set.body.preset}};
   json strokes = json::array();
   for (const auto& s : set.strokes) {
     json pts = json::array();

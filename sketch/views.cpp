@@ -63,8 +63,9 @@ BodyViews render_body_views(const runtime::Body& body, double pixels_per_metre) 
     o.width += o.width % 2;
     o.height += o.height % 2;
     o.pixels_per_metre = pixels_per_metre;
-    const Eigen::Vector3d c = side == runtime::ViewSide::Front ? Eigen::Vector3d(v.centre_h, v.centre_y, b.center().z())
-                                                               : Eigen::Vector3d(b.center().x(), v.centre_y, v.centre_h);
+    const Eigen::Vector3d c = side == runtime::ViewSide::Front
+                                  ? Eigen::Vector3d(v.centre_h, v.centre_y, b.center().z())
+                                  : Eigen::Vector3d(b.center().x(), v.centre_y, v.centre_h);
     o.frame = Eigen::AlignedBox3d(c, c);
     o.background = {0.98, 0.98, 0.97};
     v.image = runtime::render_view(scene, o);
@@ -77,11 +78,16 @@ BodyViews render_body_views(const runtime::Body& body, double pixels_per_metre) 
 
 std::string stroke_color(StrokeKind kind) {
   switch (kind) {
-    case StrokeKind::Width: return "#1f77b4";
-    case StrokeKind::Depth: return "#9467bd";
-    case StrokeKind::Height: return "#2ca02c";
-    case StrokeKind::FirstBottom: return "#d62728";
-    case StrokeKind::SecondBottom: return "#ff7f0e";
+    case StrokeKind::Width:
+      return "#1f77b4";
+    case StrokeKind::Depth:
+      return "#9467bd";
+    case StrokeKind::Height:
+      return "#2ca02c";
+    case StrokeKind::FirstBottom:
+      return "#d62728";
+    case StrokeKind::SecondBottom:
+      return "#ff7f0e";
   }
   return "#000000";
 }
@@ -133,7 +139,8 @@ runtime::Image strokes_picture(const BodyViews& views, const StrokeSet& strokes,
   for (View v : {View::Front, View::Side}) {
     const BodyView& bv = views.of(v);
     const int ox = v == View::Front ? 0 : side_x;
-    const int py = static_cast<int>(std::lround(bv.to_pixel(Eigen::Vector2d(0, waist_height), views.pixels_per_metre).y()));
+    const int py =
+        static_cast<int>(std::lround(bv.to_pixel(Eigen::Vector2d(0, waist_height), views.pixels_per_metre).y()));
     if (py < 0 || py >= out.height) continue;
     for (int x = 0; x < bv.image.width; ++x) {
       if ((x / 6) % 2) continue;

@@ -99,8 +99,8 @@ struct Expected {
 };
 Expected expected_params(const std::string& style, const Geometry& g, const SketchBody& body) {
   const std::map<std::string, std::pair<double, double>> rule = {
-      {"wrap_around", {3.5, 1}}, {"lungi", {2.0, 2}},         {"sari_monk", {5.5, 1}},
-      {"dhoti_pleated", {4.5, 1}}, {"dhoti_tucked_back", {4.5, 1}}, {"kshatriya", {4.5, 1}}};
+      {"wrap_around", {3.5, 1}},       {"lungi", {2.0, 2}},    {"sari_monk", {5.5, 1}}, {"dhoti_pleated", {4.5, 1}},
+      {"dhoti_tucked_back", {4.5, 1}}, {"kshatriya", {4.5, 1}}};
   const auto [default_length, heights] = rule.at(style);
   return {default_length / 0.90 * perimeter(g.a, g.b), std::min(heights * g.height, body.waist_height - 0.08)};
 }
@@ -305,8 +305,10 @@ TEST(Interpret, EveryRowOfTheTableIsItsOwnNearest) {
     if (row.two > 0.5) f.bottoms.push_back(b2);
     for (const auto& other : table) {
       const double d = drape::sketch::rule_distance(f, other);
-      if (other.style == row.style) EXPECT_EQ(d, 0) << row.style;
-      else EXPECT_GE(d, 1.0) << row.style << " vs " << other.style;
+      if (other.style == row.style)
+        EXPECT_EQ(d, 0) << row.style;
+      else
+        EXPECT_GE(d, 1.0) << row.style << " vs " << other.style;
     }
   }
 }

@@ -76,7 +76,8 @@ TEST_F(SketchCli, EveryCaseBecomesAFormattedScriptThatCompiles) {
   for (const char* style : {"wrap_around", "lungi", "sari_monk", "dhoti_pleated", "dhoti_tucked_back", "kshatriya"}) {
     const std::string out = path(std::string("my_") + style + ".drape");
     const std::string png = path(std::string(style) + ".png");
-    Result r = drape("sketch " + src(std::string("tests/sketch/cases/") + style + ".json") + " -o " + out + " --png " + png);
+    Result r =
+        drape("sketch " + src(std::string("tests/sketch/cases/") + style + ".json") + " -o " + out + " --png " + png);
     ASSERT_EQ(r.code, 0) << r.out;
     EXPECT_EQ(read(png).substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8)) << "--png draws the strokes";
     EXPECT_NE(r.out.find(std::string("(") + style + ": length = "), std::string::npos) << r.out;
@@ -132,16 +133,18 @@ TEST_F(SketchCli, StrokesOffTheBodyAreNamed) {
   for (auto& p : doc["strokes"][3]["points"]) p[0] = p[0].get<double>() + 2.0;  // the bottom, 2 m to the side
   doc["strokes"][2]["points"][3] = json::array({1.4, 0.7});                     // one point of the height stroke
   Result r = fails(doc);
-  EXPECT_NE(r.out.find("stroke 4 (`first_bottom`) lies off the body: its nearest point is"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("stroke 4 (`first_bottom`) lies off the body: its nearest point is"), std::string::npos)
+      << r.out;
   EXPECT_NE(r.out.find("stroke 3 (`height`), point 4 at (x = 1.40, y = 0.70) m is"), std::string::npos) << r.out;
 }
 
 TEST_F(SketchCli, AStrokeOnTheWrongViewOrHeightIsNamed) {
   json doc = lungi();
-  doc["strokes"][1]["view"] = "front";  // the depth stroke
+  doc["strokes"][1]["view"] = "front";                      // the depth stroke
   for (auto& p : doc["strokes"][0]["points"]) p[1] = 1.40;  // the width stroke at the shoulders
   Result r = fails(doc);
-  EXPECT_NE(r.out.find("stroke 2 (`depth`) is drawn on the front view; draw it across the side view"), std::string::npos)
+  EXPECT_NE(r.out.find("stroke 2 (`depth`) is drawn on the front view; draw it across the side view"),
+            std::string::npos)
       << r.out;
 }
 
@@ -149,8 +152,9 @@ TEST_F(SketchCli, AWidthStrokeAwayFromTheWaistIsNamed) {
   json doc = lungi();
   for (auto& p : doc["strokes"][0]["points"]) p[1] = 1.40;
   Result r = fails(doc);
-  EXPECT_NE(r.out.find("stroke 1 (`width`) runs at y = 1.40 m, 0.37 m above the body's waist (1.03 m): move the picture"),
-            std::string::npos)
+  EXPECT_NE(
+      r.out.find("stroke 1 (`width`) runs at y = 1.40 m, 0.37 m above the body's waist (1.03 m): move the picture"),
+      std::string::npos)
       << r.out;
 }
 
@@ -166,7 +170,8 @@ TEST_F(SketchCli, MalformedJsonSaysWhereAndWhatToDo) {
 
 TEST_F(SketchCli, AnAmbiguousSketchNamesTheTwoNearestAndStyleChooses) {
   json doc = lungi();
-  for (auto& p : doc["strokes"][3]["points"]) p[1] = 0.50 + 0.20 * (p[1].get<double>() - 0.50);  // a flatter arch, bend ≈ 0.015
+  for (auto& p : doc["strokes"][3]["points"])
+    p[1] = 0.50 + 0.20 * (p[1].get<double>() - 0.50);  // a flatter arch, bend ≈ 0.015
   Result r = fails(doc);
   EXPECT_NE(r.out.find("the sketch fits no style well: the nearest are `"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("`lungi`"), std::string::npos) << r.out;

@@ -66,7 +66,8 @@ TEST(Strokes, TwoOfAKindAreAnError) {
     {"kind": "height", "view": "front", "points": [[0, 1], [0, 0.5]]},
     {"kind": "height", "view": "front", "points": [[0.1, 1], [0.1, 0.5]]}]})";
   EXPECT_FALSE(read_strokes(text, "s.json", &errors));
-  EXPECT_NE(first(errors).find("strokes 1 and 2 are both `height` strokes; keep one"), std::string::npos) << first(errors);
+  EXPECT_NE(first(errors).find("strokes 1 and 2 are both `height` strokes; keep one"), std::string::npos)
+      << first(errors);
 }
 
 TEST(Fit, AStraightStrokeHasNoBendHoweverItIsSampled) {
