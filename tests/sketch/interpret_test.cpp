@@ -153,6 +153,7 @@ const char* kStyles[] = {"wrap_around", "lungi", "sari_monk", "dhoti_pleated", "
 
 TEST(Interpret, EachHandMadeSketchIsReadAsItsStyle) {
   const SketchBody body = default_body();
+  double worst = 0;
   for (const std::string style : kStyles) {
     SCOPED_TRACE(style);
     const StrokeSet s = load_case(style);
@@ -164,7 +165,10 @@ TEST(Interpret, EachHandMadeSketchIsReadAsItsStyle) {
     const Expected e = expected_params(style, geometry(s), body);
     EXPECT_NEAR(param(r, "length"), e.length, 0.05 * e.length);
     EXPECT_NEAR(param(r, "breadth"), e.breadth, 0.05 * e.breadth);
+    worst = std::max({worst, std::abs(param(r, "length") - e.length) / e.length,
+                      std::abs(param(r, "breadth") - e.breadth) / e.breadth});
   }
+  std::printf("worst parameter error over the six hand-made sketches: %.2f %%\n", 100 * worst);
 }
 
 TEST(Interpret, ShakenAndResampledSketchesAreReadTheSame) {
