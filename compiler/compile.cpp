@@ -1312,6 +1312,14 @@ void Compiler::declare_garment(const ast::GarmentDecl& g, Span span, const Sourc
       diags_.error(&f, g.pattern->span, "D0305", fmt::format("`{}` must be above zero", k));
       return;
     }
+    // As the `resolution` property (below): finer than 3 mm is millions of
+    // nodes, coarser than 50 cm no cloth at all.
+    if (k == "resolution" && (v < 0.003 - 1e-12 || v > 0.5 + 1e-12)) {
+      diags_.error(&f, g.pattern->span, "D0305",
+                   fmt::format("`resolution` must be between 3 mm and 50 cm, found {}", format_quantity((*args)[k].quantity)))
+          .help("the edge length of the cloth's mesh: 2 cm shows folds, 5 cm runs fast");
+      return;
+    }
   }
   auto state = std::make_unique<GarmentState>();
   state->name = g.name.text;

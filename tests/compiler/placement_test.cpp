@@ -240,6 +240,21 @@ TEST(Placement, ALiftToALimbIsAnErrorThatNamesWhatFits) {
   EXPECT_NE(c.diagnostics.find("test.drape:3:"), std::string::npos) << c.diagnostics;
 }
 
+TEST(Garments, AResolutionFinerThanThreeMillimetresOrCoarserThanHalfAMetreIsAnError) {
+  // As an argument (the standard styles pass their `resolution` parameter
+  // on, so `--set resolution=...` lands here) as well as a property.
+  for (const std::string bad : {"1 mm", "60 cm"}) {
+    auto c = compile_text("garment sari = rectangle(3 m, 0.8 m, " + bad + ")\n");
+    EXPECT_FALSE(c.schedule);
+    EXPECT_NE(c.diagnostics.find("test.drape:1:16: error[D0305]: `resolution` must be between 3 mm and 50 cm, found " + bad),
+              std::string::npos)
+        << c.diagnostics;
+  }
+  auto ok = compile_text("garment sari = rectangle(3 m, 0.8 m, 5 cm)\n");
+  ASSERT_TRUE(ok.schedule) << ok.diagnostics;
+  EXPECT_NEAR(ok.schedule->garments.front().pattern.args.at("resolution"), 0.05, 1e-12);
+}
+
 TEST(Expressions, MinAndMaxPickAQuantityOfOneKind) {
   auto c = compile_text(
       "param breadth = min(1.1 m, body.height - 80 cm, 95 cm)\n"
