@@ -110,17 +110,6 @@ Compiled compile_file(const std::string& path, const std::string& text, const st
 
 namespace {
 
-runtime::SceneMesh body_mesh(const runtime::Body& body) {
-  runtime::SceneMesh m;
-  m.name = "body";
-  m.positions = body.vertices();
-  m.normals = body.vertex_normals();
-  m.triangles = body.triangles();
-  m.color = {0.72, 0.70, 0.68};
-  m.roughness = 0.6;
-  return m;
-}
-
 nlohmann::json landmarks_json(const runtime::Body& body) {
   nlohmann::json lms = nlohmann::json::object();
   for (const auto& name : body.landmark_names()) {
@@ -133,7 +122,7 @@ nlohmann::json landmarks_json(const runtime::Body& body) {
 
 runtime::Scene body_scene(const runtime::Body& body) {
   runtime::Scene s;
-  s.meshes.push_back(body_mesh(body));
+  s.meshes.push_back(runtime::body_scene_mesh(body));
   s.extras = {{"drape", {{"body", body.describe()}, {"landmarks", landmarks_json(body)}}}};
   return s;
 }
@@ -141,7 +130,7 @@ runtime::Scene body_scene(const runtime::Body& body) {
 runtime::Scene make_scene(const runtime::Body& body, const runtime::DrapeResult& drape, const sched::Schedule& s,
                           bool animate) {
   runtime::Scene scene;
-  scene.meshes.push_back(body_mesh(body));
+  scene.meshes.push_back(runtime::body_scene_mesh(body));
   for (const auto& g : drape.garments) {
     runtime::SceneMesh m;
     m.name = g.name;

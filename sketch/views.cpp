@@ -36,14 +36,7 @@ Eigen::Vector2d BodyView::to_pixel(const Eigen::Vector2d& p, double pixels_per_m
 
 BodyViews render_body_views(const runtime::Body& body, double pixels_per_metre) {
   runtime::Scene scene;
-  runtime::SceneMesh mesh;
-  mesh.name = "body";
-  mesh.positions = body.vertices();
-  mesh.normals = body.vertex_normals();
-  mesh.triangles = body.triangles();
-  mesh.color = {0.74, 0.72, 0.70};
-  mesh.roughness = 0.6;
-  scene.meshes.push_back(std::move(mesh));
+  scene.meshes.push_back(runtime::body_scene_mesh(body));
   const Eigen::AlignedBox3d b = runtime::scene_bounds(scene);
   BodyViews views;
   views.pixels_per_metre = pixels_per_metre;

@@ -90,4 +90,15 @@ double linear_to_srgb(double c) {
   return c <= 0.0031308 ? 12.92 * c : 1.055 * std::pow(c, 1 / 2.4) - 0.055;
 }
 
+SceneMesh body_scene_mesh(const Body& body) {
+  SceneMesh m;
+  m.name = "body";
+  m.positions = body.vertices();
+  m.normals = body.vertex_normals();
+  m.triangles = body.triangles();
+  m.color = {0.72, 0.70, 0.68};
+  m.roughness = 0.6;
+  return m;
+}
+
 }  // namespace drape::runtime

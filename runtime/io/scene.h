@@ -9,6 +9,8 @@
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
+#include "runtime/body/body.h"
+
 namespace drape::runtime {
 
 struct SceneMesh {
@@ -62,6 +64,10 @@ struct ColorBand {
 std::vector<std::array<double, 3>> band_colors(const std::vector<Eigen::Vector2d>& uvs,
                                                const std::array<double, 3>& base,
                                                const std::vector<ColorBand>& bands);
+
+// The body as a scene mesh named `body`, in the body colour every writer and
+// picture uses.
+SceneMesh body_scene_mesh(const Body& body);
 
 // The mesh's normals, or computed ones when it has none.
 std::vector<Eigen::Vector3d> normals_of(const SceneMesh& mesh);

@@ -11,28 +11,15 @@
 
 #include <nlohmann/json.hpp>
 
+#include "tests/cli/run_drape.h"
+
 namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-struct Result {
-  int code = 0;
-  std::string out;  // stdout and stderr together
-};
-
-Result drape(const std::string& args) {
-  std::string cmd = std::string(DRAPE_BINARY) + " " + args + " 2>&1";
-  Result r;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return {-1, "popen failed"};
-  std::array<char, 4096> buf{};
-  size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
-  int status = pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
+using drape::testing::drape;
+using drape::testing::Result;
 
 std::string src(const std::string& rel) { return std::string(DRAPE_SOURCE_DIR) + "/" + rel; }
 
