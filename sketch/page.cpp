@@ -359,7 +359,7 @@ bool make_page(const BodyViews& views, const SketchBody& body, const SketchBodyR
   }
   for (StrokeKind k :
        {StrokeKind::Width, StrokeKind::Depth, StrokeKind::Height, StrokeKind::FirstBottom, StrokeKind::SecondBottom})
-    cfg["colors"][std::string(kind_name(k))] = stroke_color(k);
+    cfg["colors"][std::string(kind_name(k))] = std::string(kind_color(k));
   // "</" cannot close the script element from inside the JSON.
   std::string config = cfg.dump();
   for (size_t p = 0; (p = config.find("</", p)) != std::string::npos; p += 3) config.replace(p, 2, "<\\/");

@@ -43,43 +43,44 @@ const Stroke* StrokeSet::find(StrokeKind kind) const {
   return nullptr;
 }
 
-std::string_view kind_name(StrokeKind kind) {
-  switch (kind) {
-    case StrokeKind::Width:
-      return "width";
-    case StrokeKind::Depth:
-      return "depth";
-    case StrokeKind::Height:
-      return "height";
-    case StrokeKind::FirstBottom:
-      return "first_bottom";
-    case StrokeKind::SecondBottom:
-      return "second_bottom";
-  }
-  return "?";
+namespace {
+
+// Each kind of stroke: its name in the file, where it is drawn (for
+// messages), and its colour on the page and in pictures. In kAllKinds order.
+struct KindInfo {
+  StrokeKind kind;
+  std::string_view name, hint, color;
+};
+constexpr KindInfo kKinds[] = {
+    {StrokeKind::Width, "width", "across the front view along the garment's waistline, from one side to the other",
+     "#1f77b4"},
+    {StrokeKind::Depth, "depth", "across the side view along the body's waist, from back to front", "#9467bd"},
+    {StrokeKind::Height, "height",
+     "down the front view along the garment's left or right edge, from the waistline to the hem", "#2ca02c"},
+    {StrokeKind::FirstBottom, "first_bottom", "along the garment's lower edge in the front view", "#d62728"},
+    {StrokeKind::SecondBottom, "second_bottom", "along the second lower edge (the other leg) in the front view",
+     "#ff7f0e"},
+};
+
+const KindInfo& info(StrokeKind kind) {
+  for (const auto& k : kKinds)
+    if (k.kind == kind) return k;
+  return kKinds[0];  // every kind is in the table
 }
 
+}  // namespace
+
+std::string_view kind_name(StrokeKind kind) { return info(kind).name; }
+
 std::optional<StrokeKind> kind_from_name(std::string_view name) {
-  for (StrokeKind k : kAllKinds)
-    if (kind_name(k) == name) return k;
+  for (const auto& k : kKinds)
+    if (k.name == name) return k.kind;
   return std::nullopt;
 }
 
-std::string_view kind_hint(StrokeKind kind) {
-  switch (kind) {
-    case StrokeKind::Width:
-      return "across the front view along the garment's waistline, from one side to the other";
-    case StrokeKind::Depth:
-      return "across the side view along the body's waist, from back to front";
-    case StrokeKind::Height:
-      return "down the front view along the garment's left or right edge, from the waistline to the hem";
-    case StrokeKind::FirstBottom:
-      return "along the garment's lower edge in the front view";
-    case StrokeKind::SecondBottom:
-      return "along the second lower edge (the other leg) in the front view";
-  }
-  return "";
-}
+std::string_view kind_hint(StrokeKind kind) { return info(kind).hint; }
+
+std::string_view kind_color(StrokeKind kind) { return info(kind).color; }
 
 View expected_view(StrokeKind kind) { return kind == StrokeKind::Depth ? View::Side : View::Front; }
 

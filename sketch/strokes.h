@@ -45,6 +45,8 @@ std::string_view kind_name(StrokeKind kind);
 std::optional<StrokeKind> kind_from_name(std::string_view name);
 // The place a stroke is drawn along, for messages: "along the garment's waistline".
 std::string_view kind_hint(StrokeKind kind);
+// Its colour on the page and in pictures, "#rrggbb".
+std::string_view kind_color(StrokeKind kind);
 View expected_view(StrokeKind kind);
 std::string_view view_name(View view);
 

@@ -69,22 +69,6 @@ BodyViews render_body_views(const runtime::Body& body, double pixels_per_metre) 
   return views;
 }
 
-std::string stroke_color(StrokeKind kind) {
-  switch (kind) {
-    case StrokeKind::Width:
-      return "#1f77b4";
-    case StrokeKind::Depth:
-      return "#9467bd";
-    case StrokeKind::Height:
-      return "#2ca02c";
-    case StrokeKind::FirstBottom:
-      return "#d62728";
-    case StrokeKind::SecondBottom:
-      return "#ff7f0e";
-  }
-  return "#000000";
-}
-
 namespace {
 
 void disc(runtime::Image& img, double cx, double cy, double r, const std::array<std::uint8_t, 3>& c) {
@@ -144,7 +128,7 @@ runtime::Image strokes_picture(const BodyViews& views, const StrokeSet& strokes,
   for (const Stroke& s : strokes.strokes) {
     const BodyView& bv = views.of(s.view);
     const double ox = s.view == View::Front ? 0 : side_x;
-    const auto c = rgb_of(stroke_color(s.kind));
+    const auto c = rgb_of(std::string(kind_color(s.kind)));
     for (size_t i = 0; i < s.points.size(); ++i) {
       const Eigen::Vector2d a = bv.to_pixel(s.points[i], views.pixels_per_metre);
       const Eigen::Vector2d b = bv.to_pixel(s.points[i + 1 < s.points.size() ? i + 1 : i], views.pixels_per_metre);

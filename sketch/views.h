@@ -41,7 +41,4 @@ BodyViews render_body_views(const runtime::Body& body, double pixels_per_metre);
 // `drape sketch --png`.
 runtime::Image strokes_picture(const BodyViews& views, const StrokeSet& strokes, double waist_height);
 
-// The colour of a kind of stroke, "#rrggbb", as on the page.
-std::string stroke_color(StrokeKind kind);
-
 }  // namespace drape::sketch
