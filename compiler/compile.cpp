@@ -1307,19 +1307,20 @@ void Compiler::declare_garment(const ast::GarmentDecl& g, Span span, const Sourc
     // Only what the script says: the pattern constructor owns its defaults.
     if (args->count(p.name)) ps.args[p.name] = (*args)[p.name].quantity.si;
   }
+  // A pattern's resolution, as an argument or a property: finer than 3 mm
+  // is millions of nodes, coarser than 50 cm no cloth at all.
+  auto resolution_ok = [&](const Quantity& q, Span at) {
+    if (q.si >= 0.003 - 1e-12 && q.si <= 0.5 + 1e-12) return true;
+    diags_.error(&f, at, "D0305", fmt::format("`resolution` must be between 3 mm and 50 cm, found {}", format_quantity(q)))
+        .help("the edge length of the cloth's mesh: 2 cm shows folds, 5 cm runs fast");
+    return false;
+  };
   for (const auto& [k, v] : ps.args) {
     if (v < 0 || ((k == "width" || k == "height" || k == "diameter" || k == "resolution") && v <= 0)) {
       diags_.error(&f, g.pattern->span, "D0305", fmt::format("`{}` must be above zero", k));
       return;
     }
-    // As the `resolution` property (below): finer than 3 mm is millions of
-    // nodes, coarser than 50 cm no cloth at all.
-    if (k == "resolution" && (v < 0.003 - 1e-12 || v > 0.5 + 1e-12)) {
-      diags_.error(&f, g.pattern->span, "D0305",
-                   fmt::format("`resolution` must be between 3 mm and 50 cm, found {}", format_quantity((*args)[k].quantity)))
-          .help("the edge length of the cloth's mesh: 2 cm shows folds, 5 cm runs fast");
-      return;
-    }
+    if (k == "resolution" && !resolution_ok((*args)[k].quantity, g.pattern->span)) return;
   }
   auto state = std::make_unique<GarmentState>();
   state->name = g.name.text;
@@ -1354,12 +1355,7 @@ void Compiler::declare_garment(const ast::GarmentDecl& g, Span span, const Sourc
     } else if (key == "resolution") {
       Value v = eval(*p.value, f);
       if (auto q = expect_quantity(v, Dimension::length(), "`resolution`", f)) {
-        if (*q < 0.003 || *q > 0.5) {
-          diags_.error(&f, p.value->span, "D0305",
-                       fmt::format("`resolution` must be between 3 mm and 50 cm, found {}", format_quantity(v.quantity)));
-        } else {
-          ps.args["resolution"] = *q;
-        }
+        if (resolution_ok(v.quantity, p.value->span)) ps.args["resolution"] = *q;
       }
     } else if (key == "band") {
       // band NAME(edge: straight|top|bottom|left|right, width: L, color: C)
