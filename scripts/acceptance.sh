@@ -36,7 +36,7 @@ while [ $# -gt 0 ]; do
     --styles) styles=$2; shift 2 ;;
     --bodies) bodies=$2; shift 2 ;;
     -o) out=$2; shift 2 ;;
-    -h|--help) sed -n '2,21p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h|--help) sed -n '2,20p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) echo "acceptance: unknown option '$1' (see --help)" >&2; exit 2 ;;
   esac
 done
