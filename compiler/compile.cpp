@@ -173,6 +173,23 @@ struct GarmentState {
   // anticlockwise (seen from above) with growing u, so an end beyond it
   // winds on anticlockwise and an end before it clockwise.
   std::optional<double> band_u_mid;
+  // Placed round a ring: the band's ellipse, for a wrap to lay the free
+  // ends on round it. The angle is from the back (-z), as in `place`; the
+  // low-u end of the band is at `angle_low` and goes on with falling angle,
+  // the high-u end at `angle_high` and goes on with rising angle.
+  struct RingBand {
+    std::string ring;
+    Vec3 centre = Vec3::Zero();  // at the top edge's height
+    double rx = 0, rz = 0;
+    double angle_low = 0, angle_high = 0;
+    double u_low = 0, u_high = 0;  // pattern u where the band ends
+    double v_top = 0;
+    double opening = 0;  // angle of the opening at the front
+  };
+  std::optional<RingBand> ring_band;
+  // Nodes a wrap laid on round the band that nothing has moved since: a
+  // `tuck` of them tucks them in where they lie.
+  std::vector<char> laid;
   Span decl_span;
 };
 
@@ -269,6 +286,10 @@ class Compiler {
                                                const Vec3& to, const Vec3& over) const;
   GarmentState* garment(const std::string& name);
   void set_nominal(const Selection& s, const std::vector<Vec3>& pos);
+  // `wrap` of a free end of a garment placed round the same ring: lays the
+  // end on round the band (sched::Lay). False when it does not apply.
+  bool lay_wrap(const ast::Action& a, const Selection& subject, GarmentState& g, const std::string& ring_name,
+                double turns, double start, double dur, const SourceFile& f, ActionResult* res);
   sched::SourceRef ref(const SourceFile& f, Span span) const;
 
   BodySource& bodies_;
@@ -1617,8 +1638,9 @@ void Compiler::end_holds(const std::vector<int>& nodes, const std::string& gname
     if (tr.garment != gname) continue;
     bool shares = std::any_of(tr.nodes.begin(), tr.nodes.end(), [&](int n) { return set.count(n) > 0; });
     if (!shares) continue;
-    // A place hold does not move, so it can give up just the nodes taken over.
-    if (tr.verb == "place" && tr.waypoints.empty() && tr.release > t) {
+    // A hold (a place, what a wrap keeps at the waist) does not move, so it
+    // can give up just the nodes taken over.
+    if (tr.waypoints.empty() && tr.end <= tr.start + 1e-9 && !tr.lay && tr.release > t) {
       std::vector<int> keep;
       for (int n : tr.nodes)
         if (!set.count(n)) keep.push_back(n);
@@ -1657,6 +1679,11 @@ sched::Track& Compiler::add_track(sched::Track t, const SourceFile& f, Span span
       hold.release_fade = 0.3;
     }
     }
+  }
+  if (!(t.waypoints.empty() && t.end <= t.start + 1e-9) && !t.lay) {
+    // Moved again: no longer lying where a wrap laid it.
+    if (GarmentState* g = garment(t.garment); g && !g->laid.empty())
+      for (int n : t.nodes) g->laid[static_cast<size_t>(n)] = 0;
   }
   tracks_.push_back({std::move(t), &f, span});
   return tracks_.back().track;
@@ -1785,14 +1812,31 @@ void Compiler::place(const ast::Action& a, const Selection& subject, const Sourc
     auto ring = expect_landmark(*c->value, f, &ring_name, Landmark::Kind::Ring);
     if (!ring) return;
     placed_ring = ring;
-    double flare = 4 * std::numbers::pi / 180;  // enough to clear the hips and a slight leg spread
+    double flare = 0;
     if (auto* fc = clause(a, "flare"); fc && fc->value) {
       if (auto q = expect_quantity(eval(*fc->value, f), Dimension::angle(), "`flare`", f)) flare = *q;
     }
     // The canonical start of the Indian paper: a C-shaped band round the ring
-    // (85% of its perimeter, open at the front), extruded down and flared
-    // like a cone; the rest of the length hangs out at the front as free ends.
-    double rx = ring->ring_radius_x + clearance, rz = ring->ring_radius_z + clearance;
+    // (85% of its perimeter, open at the front), extruded down (and flared
+    // like a cone if asked); the rest of the length hangs out at the front
+    // as free ends. Without a flare the band is a straight tube, wide enough
+    // for every ring of the body it hangs past (the hips below the waist),
+    // so that each row is the same length round and a wrap can lay the ends
+    // on round it without stretching the lower rows.
+    double rx = ring->ring_radius_x, rz = ring->ring_radius_z;
+    if (flare == 0) {
+      const double depth = hi.y() - lo.y();
+      for (const auto& name : body_->landmark_names()) {
+        auto other = body_->landmark(name);
+        if (!other || other->kind != Landmark::Kind::Ring) continue;
+        const double below = ring->ring_center.y() - other->ring_center.y();
+        if (below <= 0 || below > depth) continue;
+        rx = std::max(rx, other->ring_radius_x + std::abs(other->ring_center.x() - ring->ring_center.x()));
+        rz = std::max(rz, other->ring_radius_z + std::abs(other->ring_center.z() - ring->ring_center.z()));
+      }
+    }
+    rx += clearance;
+    rz += clearance;
     double perim = std::numbers::pi * (3 * (rx + rz) - std::sqrt((3 * rx + rz) * (rx + 3 * rz)));
     double length = hi.x() - lo.x();
     double band = std::min(length, 0.85 * perim);
@@ -1836,6 +1880,20 @@ void Compiler::place(const ast::Action& a, const Selection& subject, const Sourc
     const double scale = cum.back() / band;
     const double s_mid = cum.back() / 2, u_mid = u0 + band / 2;
     g->band_u_mid = u_mid;
+    if (flare == 0) {
+      GarmentState::RingBand rb;
+      rb.ring = ring_name;
+      rb.centre = ring->ring_center;
+      rb.rx = rx;
+      rb.rz = rz;
+      rb.angle_low = ang.front();
+      rb.angle_high = ang.back();
+      rb.u_low = u0;
+      rb.u_high = u0 + band;
+      rb.v_top = lo.y();
+      rb.opening = 2 * gap;
+      g->ring_band = rb;
+    }
     for (size_t i = 0; i < n; ++i) {
       Vec2 uv = pat.node_uv(i);
       double v = uv.y() - lo.y();
@@ -1961,6 +2019,117 @@ void Compiler::place(const ast::Action& a, const Selection& subject, const Sourc
   hold(held, ring ? sched::TrackKind::Tuck : sched::TrackKind::Drive, !ring);
   // The dresser holds the free ends out, poised, until the draping begins.
   hold(free_end_top, sched::TrackKind::Drive, true);
+}
+
+bool Compiler::lay_wrap(const ast::Action& a, const Selection& subject, GarmentState& g, const std::string& ring_name,
+                        double turns, double start, double dur, const SourceFile& f, ActionResult* res) {
+  if (!g.ring_band || g.ring_band->ring != ring_name || clause(a, "direction")) return false;
+  const GarmentState::RingBand& rb = *g.ring_band;
+  const PatternInfo& pat = *g.pattern;
+  double u = 0;
+  for (int nd : subject.nodes) u += pat.node_uv(static_cast<size_t>(nd)).x();
+  u /= static_cast<double>(subject.nodes.size());
+  const bool low = u < rb.u_low;
+  if (!low && u <= rb.u_high) return false;  // not a free end
+  const double thick = g.setup.material.thickness;
+  sched::Lay lay;
+  lay.centre = rb.centre;
+  lay.rx = rb.rx;
+  lay.rz = rb.rz;
+  lay.start_angle = low ? rb.angle_low : rb.angle_high;
+  lay.direction = low ? -1 : 1;
+  lay.opening = rb.opening;
+  // Far enough apart that the layers never touch as they are laid, and
+  // close enough to look wound, not coiled. The solver keeps cloth apart by
+  // its thickness but at least 0.15 of the mean edge (a coarse mesh's edges
+  // cut corners), so the layers start twice that apart.
+  double mean_edge = 0;
+  {
+    size_t edges = 0;
+    for (const auto& tri : pat.triangles())
+      for (int e = 0; e < 3; ++e, ++edges)
+        mean_edge += (pat.node_uv(static_cast<size_t>(tri[static_cast<size_t>(e)])) -
+                      pat.node_uv(static_cast<size_t>(tri[static_cast<size_t>((e + 1) % 3)])))
+                         .norm();
+    mean_edge /= static_cast<double>(std::max<size_t>(edges, 1));
+  }
+  lay.gap = std::max(3 * thick + 0.004, 0.3 * mean_edge);
+  sched::Track t;
+  t.garment = g.name;
+  t.verb = "wrap";
+  t.start = start;
+  t.end = start + dur;
+  double free_len = 0;
+  for (size_t i = 0; i < pat.node_count(); ++i) {
+    const Vec2 uv = pat.node_uv(i);
+    const double d = low ? rb.u_low - uv.x() : uv.x() - rb.u_high;
+    if (d <= 1e-9) continue;
+    t.nodes.push_back(static_cast<int>(i));
+    lay.distance.push_back(d);
+    lay.drop.push_back(uv.y() - rb.v_top);
+    free_len = std::max(free_len, d);
+  }
+  const double wanted = sched::LayPath(lay).length_for_turns(turns);
+  lay.length = std::min(wanted, free_len);
+  if (wanted > free_len + 0.05) {
+    diags_.warning(&f, a.span, "D0508",
+                   fmt::format("{:g} turns round the {} take about {:.2f} m of cloth, but only {:.2f} m is free beyond the "
+                               "band: it goes about {:.1f} turns round",
+                               turns, ring_name, wanted, free_len, turns * free_len / wanted))
+        .help("wrap fewer `turns`, or make the garment longer");
+  }
+  // Laid on, the cloth is let go (the end and the top edge stay held, below).
+  t.release = t.end;
+  t.release_fade = 0.3;
+  t.lay = lay;
+  const sched::LayPath path(lay);
+  std::vector<Vec3> final_pos;
+  for (size_t k = 0; k < t.nodes.size(); ++k) final_pos.push_back(path.at(lay.length, lay.distance[k], lay.drop[k]));
+  Selection laid{g.name, t.nodes};
+  // The band is held still while the layers go on over it: free, it would
+  // sway out into their way.
+  sched::Track band;
+  band.garment = g.name;
+  band.verb = "wrap";
+  band.start = band.end = start;
+  band.release = t.end;
+  band.release_fade = 0.3;
+  band.from_current = true;
+  band.keep_shape = true;
+  {
+    std::vector<char> in_lay(pat.node_count(), 0);
+    for (int nd : t.nodes) in_lay[static_cast<size_t>(nd)] = 1;
+    for (const auto& pt : tracks_)
+      if (pt.track.garment == g.name && pt.track.release > start)
+        for (int nd : pt.track.nodes) in_lay[static_cast<size_t>(nd)] = 1;  // held already (the band's top edge)
+    for (size_t i = 0; i < pat.node_count(); ++i)
+      if (!in_lay[i]) band.nodes.push_back(static_cast<int>(i));
+  }
+  add_track(t, f, a.span);
+  if (!band.nodes.empty()) add_track(band, f, a.span);
+  set_nominal(laid, final_pos);
+  // What is wound round stays at the waist as the band does: its top edge is
+  // held where it was laid (what goes on beyond hangs free).
+  sched::Track hold;
+  hold.garment = g.name;
+  hold.verb = "wrap";
+  hold.start = hold.end = t.end;
+  hold.from_current = true;
+  hold.keep_shape = true;
+  for (size_t k = 0; k < t.nodes.size(); ++k)
+    if (t.lay->drop[k] <= 1e-9 && t.lay->distance[k] <= lay.length + 1e-9) hold.nodes.push_back(t.nodes[k]);
+  if (!hold.nodes.empty()) add_track(hold, f, a.span);
+  g.laid.assign(pat.node_count(), 0);
+  for (size_t k = 0; k < t.nodes.size(); ++k)
+    if (t.lay->distance[k] <= lay.length + 1e-9) g.laid[static_cast<size_t>(t.nodes[k])] = 1;
+  res->end = t.end;
+  res->subject = subject;
+  res->landmark = body_->landmark(ring_name);
+  if (res->landmark) res->landmark->point = path.at(lay.length, lay.length, 0);
+  res->landmark_name = ring_name;
+  hand_ = subject;
+  phases_.push_back({start, res->end, ref(f, a.span)});
+  return true;
 }
 
 ActionResult Compiler::action(const ast::Action& a, ActionContext ctx) {
@@ -2192,6 +2361,20 @@ ActionResult Compiler::action(const ast::Action& a, ActionContext ctx) {
         return res;
       }
       t.kind = sched::TrackKind::Tuck;
+      if (!g->laid.empty() && std::all_of(subject->nodes.begin(), subject->nodes.end(),
+                                          [&](int nd) { return g->laid[static_cast<size_t>(nd)] != 0; })) {
+        // An end a wrap laid on round the body is tucked in where it came
+        // round: held there, just as it lies over the layers beneath.
+        t.end = t.start;
+        t.waypoints.clear();
+        add_track(t, f, a.span);
+        res.end = start;
+        res.subject = subject;
+        res.landmark = target_lm;
+        res.landmark_name = target_name;
+        hand_.reset();
+        return res;
+      }
       if (target_lm->kind == Landmark::Kind::Ring) {
         // Tucked all round (after a lift to the ring): each node just under
         // the outer layer at its own bearing.
@@ -2260,6 +2443,7 @@ ActionResult Compiler::action(const ast::Action& a, ActionContext ctx) {
         }
       }
       if (!clause(a, "over")) dur = 2.5 * *turns;
+      if (lay_wrap(a, *subject, *g, ring_name, *turns, start, dur, f, &res)) return res;
       // The held nodes go round at their own height; the ring gives the shape
       // and the body keeps them clear where it is wider (hips).
       Landmark at_height = *ring;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 #include <fmt/format.h>
 
@@ -47,6 +48,79 @@ Vec3 track_centre_at(const Track& track, const Vec3& start_centre, double t) {
   if (l2 > 0) m2 *= std::min(1.0, 2 * seg / (l2 + seg));
   double u2 = u * u, u3 = u2 * u;
   return (2 * u3 - 3 * u2 + 1) * p1 + (u3 - 2 * u2 + u) * m1 + (-2 * u3 + 3 * u2) * p2 + (u3 - u2) * m2;
+}
+
+LayPath::LayPath(const Lay& lay) : lay_(lay) {
+  // Half a degree a sample; far enough round for ten turns or the whole length.
+  const double step = std::numbers::pi / 360;
+  psi_.push_back(0);
+  cum_.push_back(0);
+  Vec3 prev = point(0);
+  while (psi_.back() < 2 * std::numbers::pi * 10 + lay_.opening || cum_.back() < lay_.length + 0.01) {
+    const double psi = psi_.back() + step;
+    const Vec3 p = point(psi);
+    cum_.push_back(cum_.back() + (p - prev).norm());
+    psi_.push_back(psi);
+    prev = p;
+    if (psi > 2 * std::numbers::pi * 40) break;  // a degenerate ellipse: never loop for ever
+  }
+}
+
+double LayPath::growth(double psi) const {
+  const double two_pi = 2 * std::numbers::pi;
+  if (lay_.opening > 0 && psi < lay_.opening) return lay_.gap * psi / lay_.opening;
+  return lay_.gap * (1 + (psi - lay_.opening) / two_pi);
+}
+
+Vec3 LayPath::point(double psi) const {
+  const double th = lay_.start_angle + lay_.direction * psi;
+  const double g = growth(psi);
+  return lay_.centre - Vec3((lay_.rx + g) * std::sin(th), 0, (lay_.rz + g) * std::cos(th));
+}
+
+double LayPath::psi_at(double s) const {
+  if (s <= 0) return 0;
+  if (s >= cum_.back()) return psi_.back();
+  const size_t k = static_cast<size_t>(std::lower_bound(cum_.begin(), cum_.end(), s) - cum_.begin());
+  const double f = (s - cum_[k - 1]) / std::max(1e-12, cum_[k] - cum_[k - 1]);
+  return psi_[k - 1] + f * (psi_[k] - psi_[k - 1]);
+}
+
+double LayPath::length_for_turns(double turns) const {
+  const double psi = 2 * std::numbers::pi * turns;
+  if (psi >= psi_.back()) return cum_.back();
+  const size_t k = static_cast<size_t>(std::lower_bound(psi_.begin(), psi_.end(), psi) - psi_.begin());
+  if (k == 0) return 0;
+  const double f = (psi - psi_[k - 1]) / (psi_[k] - psi_[k - 1]);
+  return cum_[k - 1] + f * (cum_[k] - cum_[k - 1]);
+}
+
+double LayPath::growth_at(double s) const { return growth(psi_at(s)); }
+
+Vec3 LayPath::carry_direction(double laid) const {
+  const double psi = psi_at(std::clamp(laid, 0.0, cum_.back()));
+  const double h = std::numbers::pi / 720;
+  Vec3 tangent = point(psi + h) - point(std::max(0.0, psi - h));
+  tangent.y() = 0;
+  return tangent.normalized();
+}
+
+Vec3 LayPath::at(double laid, double distance, double drop, double swing) const {
+  const double front = std::clamp(laid, 0.0, cum_.back());
+  Vec3 p;
+  if (distance <= front) {
+    p = point(psi_at(distance));
+  } else {
+    // Carried flat, on along the spiral's tangent where the laying has got to.
+    Vec3 dir = carry_direction(front);
+    if (swing != 0) {
+      const double c = std::cos(swing), s = std::sin(swing);
+      dir = Vec3(c * dir.x() + s * dir.z(), 0, -s * dir.x() + c * dir.z());
+    }
+    p = point(psi_at(front)) + dir * (distance - front);
+  }
+  p.y() -= drop;
+  return p;
 }
 
 std::string format_nodes(const std::vector<int>& nodes) {

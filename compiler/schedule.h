@@ -75,6 +75,29 @@ struct Garment {
 //    the body; the runtime attaches the nodes to the body there.
 enum class TrackKind { Drive, Tuck };
 
+// A wrap laid on round a ring the way a dresser does it: the cloth beyond
+// the band is laid on layer by layer, each row at its own height, on an
+// elliptic spiral that continues the band's ellipse (the same centre and
+// axes, `gap` further out per turn), while the part not yet laid is carried
+// flat, straight on from where the laying has reached. The runtime plays
+// it from these numbers (`LayPath`); nothing here is sampled.
+struct Lay {
+  Vec3 centre = Vec3::Zero();  // the ellipse's centre, at the top edge's height
+  double rx = 0, rz = 0;       // its half-axes, across and front to back
+  // Angle from the back (-z) where the band ends and the laying starts
+  // (position = centre - ((rx + g) sin θ, drop, (rz + g) cos θ)), and which
+  // way it goes on (+1: θ grows).
+  double start_angle = 0;
+  double direction = 1;
+  double opening = 0;  // angle (rad) of the band's opening: the first lap climbs one `gap` over it
+  double gap = 0.01;   // m added to the radius per turn, so layers never meet
+  double length = 0;   // m of cloth laid by the end of the track
+  // Per node (same order as the track's nodes): cloth distance from the
+  // band's end along the rows, and depth below the top edge.
+  std::vector<double> distance;
+  std::vector<double> drop;
+};
+
 struct Track {
   int id = 0;                // position in the sorted schedule, from 1
   std::string garment;
@@ -96,6 +119,9 @@ struct Track {
   // rotation (axis × angle in radians) as the drive goes, as a hand does
   // that throws an end over a shoulder. Zero: no turn.
   Vec3 turn = Vec3::Zero();
+  // A wrap laid on round a ring: with it, every node follows the lay (the
+  // waypoints and offsets are not used), starting from where it is at `start`.
+  std::optional<Lay> lay;
   std::string verb;          // "pin", "fold", ... for reports
   SourceRef source;
 };
@@ -136,5 +162,32 @@ struct Schedule {
 Vec3 track_centre_at(const Track& track, const Vec3& start_centre, double t);
 // The eased progress in [0, 1] of a track at time t (0 before start, 1 after end).
 double track_progress(const Track& track, double t);
+
+// The spiral of a `Lay`, measured along its top row: where each node of the
+// lay is when a given length of cloth has been laid on.
+class LayPath {
+ public:
+  explicit LayPath(const Lay& lay);
+  // The node at cloth distance `distance` and depth `drop`, when `laid`
+  // metres are on: on the spiral if it has been laid, else carried flat
+  // straight on from the spiral's end.
+  // `swing` turns the carried part about the vertical (radians, +y) where
+  // it leaves the spiral: a lay starts from an end held out at an angle.
+  Vec3 at(double laid, double distance, double drop, double swing = 0) const;
+  // The horizontal direction the carried part leaves in, unswung, when `laid` m are on.
+  Vec3 carry_direction(double laid) const;
+  // The cloth length that goes `turns` times round beyond the band's end.
+  double length_for_turns(double turns) const;
+  // How far out from the band's ellipse the spiral is at cloth distance s.
+  double growth_at(double s) const;
+
+ private:
+  double growth(double psi) const;
+  Vec3 point(double psi) const;  // top row, at angle psi past the band's end
+  double psi_at(double s) const;
+
+  Lay lay_;
+  std::vector<double> psi_, cum_;  // arc length along the top row by angle
+};
 
 }  // namespace drape::sched

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <stdexcept>
 
 #include <fmt/format.h>
 
@@ -86,6 +87,16 @@ std::string to_text(const Schedule& s) {
     if (t.turn.norm() > 0) {
       const double angle = t.turn.norm();
       out += fmt::format("  turn {} deg about {}\n", num(angle * 180 / std::numbers::pi), vec(t.turn / angle));
+    }
+    if (t.lay) {
+      const Lay& l = *t.lay;
+      out += fmt::format("  lay {} m round {} radii {} x {} from {} deg {}, {} m a turn, opening {} deg\n", num(l.length),
+                         vec(l.centre), num(l.rx), num(l.rz), num(l.start_angle * 180 / std::numbers::pi),
+                         l.direction > 0 ? "on" : "back", num(l.gap), num(l.opening * 180 / std::numbers::pi));
+      double far = 0, deep = 0;
+      for (double d : l.distance) far = std::max(far, d);
+      for (double d : l.drop) deep = std::max(deep, d);
+      out += fmt::format("    {} nodes up to {} m along, {} m down\n", l.distance.size(), num(far), num(deep));
     }
     if (!t.target_offsets.empty()) {
       out += fmt::format("  reshape {} nodes, offsets", t.target_offsets.size());
@@ -180,6 +191,13 @@ nlohmann::json to_json(const Schedule& s) {
     for (const auto& w : t.waypoints) tj["waypoints"].push_back(vec_json(w));
     for (const auto& w : t.target_offsets) tj["target_offsets"].push_back(vec_json(w));
     if (t.turn.norm() > 0) tj["turn"] = vec_json(t.turn);
+    if (t.lay) {
+      const Lay& l = *t.lay;
+      tj["lay"] = {{"centre", vec_json(l.centre)}, {"rx", l.rx},       {"rz", l.rz},
+                   {"start_angle", l.start_angle}, {"direction", l.direction}, {"opening", l.opening},
+                   {"gap", l.gap},                 {"length", l.length},       {"distance", l.distance},
+                   {"drop", l.drop}};
+    }
     tj["source"] = source_json(t.source);
     j["tracks"].push_back(tj);
   }
@@ -266,6 +284,24 @@ std::optional<Schedule> from_json(const nlohmann::json& j, std::string* error) {
       if (tj.contains("target_offsets"))
         for (const auto& w : tj.at("target_offsets")) t.target_offsets.push_back(json_vec(w));
       if (tj.contains("turn")) t.turn = json_vec(tj.at("turn"));
+      if (tj.contains("lay")) {
+        const auto& lj = tj.at("lay");
+        Lay l;
+        l.centre = json_vec(lj.at("centre"));
+        l.rx = lj.at("rx").get<double>();
+        l.rz = lj.at("rz").get<double>();
+        l.start_angle = lj.at("start_angle").get<double>();
+        l.direction = lj.at("direction").get<double>();
+        l.opening = lj.at("opening").get<double>();
+        l.gap = lj.at("gap").get<double>();
+        l.length = lj.at("length").get<double>();
+        l.distance = lj.at("distance").get<std::vector<double>>();
+        l.drop = lj.at("drop").get<std::vector<double>>();
+        if (l.distance.size() != t.nodes.size() || l.drop.size() != t.nodes.size())
+          throw std::runtime_error(fmt::format("track {}: its lay has {} distances and {} drops for {} nodes", t.id,
+                                               l.distance.size(), l.drop.size(), t.nodes.size()));
+        t.lay = std::move(l);
+      }
       t.source = json_source(tj.at("source"));
       s.tracks.push_back(std::move(t));
     }
@@ -298,6 +334,9 @@ std::optional<Schedule> from_json(const nlohmann::json& j, std::string* error) {
     }
     return s;
   } catch (const nlohmann::json::exception& e) {
+    if (error) *error = fmt::format("malformed schedule JSON: {}", e.what());
+    return std::nullopt;
+  } catch (const std::runtime_error& e) {
     if (error) *error = fmt::format("malformed schedule JSON: {}", e.what());
     return std::nullopt;
   }

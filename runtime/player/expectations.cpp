@@ -76,12 +76,40 @@ ExpectationResult evaluate_expectation(const sched::Expectation& e, const std::v
   switch (e.kind) {
     case K::Covers:
     case K::Bare: {
+      // Covered: cloth lies on the landmark (within kCoverRadius), or hangs
+      // over it (a skirt over a knee): straight out from it along its
+      // normal, cloth is met within kCoverReach.
       double nearest = std::numeric_limits<double>::max();
       subject([&](const Eigen::Vector3d& p) { nearest = std::min(nearest, (p - e.target.point).norm()); });
-      bool covered = nearest <= kCoverRadius;
+      double over = std::numeric_limits<double>::max();
+      if (e.target.normal.norm() > 0) {
+        const Eigen::Vector3d d = e.target.normal.normalized();
+        std::vector<char> in_subject;
+        if (!e.subject_nodes.empty()) {
+          in_subject.assign(positions.size(), 0);
+          for (int n : e.subject_nodes) in_subject[static_cast<size_t>(n)] = 1;
+        }
+        for (const auto& t : triangles) {
+          if (!in_subject.empty() &&
+              !(in_subject[static_cast<size_t>(t[0])] && in_subject[static_cast<size_t>(t[1])] && in_subject[static_cast<size_t>(t[2])]))
+            continue;
+          const Eigen::Vector3d& a = positions[static_cast<size_t>(t[0])];
+          if ((a - e.target.point).norm() > kCoverReach + 1.0) continue;
+          if (ray_hits(e.target.point, d, kCoverReach, a, positions[static_cast<size_t>(t[1])], positions[static_cast<size_t>(t[2])])) {
+            const Eigen::Vector3d ctr = (a + positions[static_cast<size_t>(t[1])] + positions[static_cast<size_t>(t[2])]) / 3;
+            over = std::min(over, (ctr - e.target.point).dot(d));
+          }
+        }
+      }
+      const bool covered = nearest <= kCoverRadius || over <= kCoverReach;
       r.passed = e.kind == K::Covers ? covered : !covered;
-      r.detail = fmt::format("nearest cloth is {:.1f} cm from {} ({} within {:.0f} cm)", nearest * 100, e.landmark,
-                             e.kind == K::Covers ? "needs to be" : "must not be", kCoverRadius * 100);
+      if (over <= kCoverReach)
+        r.detail = fmt::format("cloth hangs over {}, {:.1f} cm out from it (cloth within {:.0f} cm straight out covers it)",
+                               e.landmark, over * 100, kCoverReach * 100);
+      else
+        r.detail = fmt::format("nearest cloth is {:.1f} cm from {} ({} within {:.0f} cm), and none hangs over it",
+                               nearest * 100, e.landmark, e.kind == K::Covers ? "needs to be" : "must not be",
+                               kCoverRadius * 100);
       break;
     }
     case K::Wraps: {

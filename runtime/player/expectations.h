@@ -13,9 +13,13 @@ namespace drape::runtime {
 
 // How near cloth must come to a landmark to cover it (and stay away to leave it bare).
 inline constexpr double kCoverRadius = 0.06;
+// How far out from a landmark, along its normal, cloth hanging over it still covers it.
+inline constexpr double kCoverReach = 0.25;
 
-// covers: some cloth vertex within kCoverRadius of the landmark's surface point.
-// bare:   none within it.
+// covers: some cloth vertex within kCoverRadius of the landmark's surface
+//         point, or a cloth triangle within kCoverReach straight out from it
+//         along its normal (a skirt hanging over a knee).
+// bare:   neither.
 // wraps:  rays from the ring's centre outwards, every 10 degrees in the ring's
 //         plane, each cross the cloth at least N times.
 // above / below: every subject node (or the whole garment) is above / below

@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <limits>
 #include <map>
+#include <memory>
 #include <tuple>
 
 #include <Eigen/Geometry>
@@ -36,14 +37,32 @@ struct LiveTrack {
   // track that cannot go on waits until it is released, and is reported.
   double lag = 0;
   bool reported_lag = false;
+  // A lay: its spiral, and how far each node was at the start from where
+  // the lay begins (faded out as the laying gets going).
+  std::shared_ptr<const sched::LayPath> lay;
+  double lay_swing = 0;
+  std::vector<Eigen::Vector3d> lay_from;
 };
+
+// How much of the difference between where a lay's nodes were and where the
+// lay starts is left at progress s: gone by a quarter of the way.
+double lay_blend(double s) {
+  const double x = std::min(1.0, s / 0.25);
+  return 1 - x * x * (3 - 2 * x);
+}
 
 // Where each node of a track should be at time t (world).
 void targets_at(const LiveTrack& lt, double t, std::vector<Eigen::Vector3d>* out) {
   const sched::Track& tr = *lt.track;
-  Eigen::Vector3d c = sched::track_centre_at(tr, lt.start_centre, t);
   double s = sched::track_progress(tr, t);
   out->resize(tr.nodes.size());
+  if (tr.lay && lt.lay) {
+    const double laid = s * tr.lay->length, keep = lay_blend(s);
+    for (size_t i = 0; i < tr.nodes.size(); ++i)
+      (*out)[i] = lt.lay->at(laid, tr.lay->distance[i], tr.lay->drop[i], keep * lt.lay_swing) + keep * lt.lay_from[i];
+    return;
+  }
+  Eigen::Vector3d c = sched::track_centre_at(tr, lt.start_centre, t);
   const double angle = tr.turn.norm();
   const Eigen::Matrix3d turn =
       angle > 0 ? Eigen::AngleAxisd(s * angle, tr.turn / angle).toRotationMatrix() : Eigen::Matrix3d::Identity();
@@ -247,6 +266,23 @@ bool Play(const sched::Schedule& schedule, const Collider& body, PatternSource& 
         lt.start_centre /= static_cast<double>(tr.nodes.size());
         for (int n : tr.nodes) lt.captured.push_back(pos[lt.offset + static_cast<size_t>(n)] - lt.start_centre);
         if (!tr.from_current && !tr.waypoints.empty()) lt.start_centre = tr.waypoints.front();
+        if (tr.lay) {
+          lt.lay = std::make_shared<const sched::LayPath>(*tr.lay);
+          // The end is held out straight at some angle from the spiral's
+          // tangent: it swings round to it as the laying starts (a turn,
+          // not a blend, which would crumple it), and what is left over
+          // (nodes pushed clear of the body) fades out.
+          size_t far = 0;
+          for (size_t i = 0; i < tr.nodes.size(); ++i)
+            if (tr.lay->distance[i] - 1e-3 * tr.lay->drop[i] > tr.lay->distance[far] - 1e-3 * tr.lay->drop[far]) far = i;
+          Eigen::Vector3d out = pos[lt.offset + static_cast<size_t>(tr.nodes[far])] - lt.lay->at(0, 0, tr.lay->drop[far]);
+          out.y() = 0;
+          const Eigen::Vector3d along = lt.lay->carry_direction(0);
+          if (out.norm() > 1e-6) lt.lay_swing = std::atan2(along.z() * out.x() - along.x() * out.z(), along.dot(out));
+          for (size_t i = 0; i < tr.nodes.size(); ++i)
+            lt.lay_from.push_back(pos[lt.offset + static_cast<size_t>(tr.nodes[i])] -
+                                  lt.lay->at(0, tr.lay->distance[i], tr.lay->drop[i], lt.lay_swing));
+        }
         // A target inside the body cannot be reached: say so, with the
         // statement. Node by node: the centre of a set that goes round the
         // body (a band round the waist) is inside it by design.

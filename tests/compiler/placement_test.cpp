@@ -94,6 +94,14 @@ TEST(Placement, AClothDeeperThanTheWaistIsHighWarnsOfThePile) {
       << c.diagnostics;
 }
 
+// The top row of a lay, when it is all on, from the band's end outwards.
+std::vector<Vec3> laid_top_row(const sched::Track& wrap) {
+  const sched::LayPath path(*wrap.lay);
+  std::vector<Vec3> row;
+  for (double d = 0; d <= wrap.lay->length; d += 0.01) row.push_back(path.at(wrap.lay->length, d, 0));
+  return row;
+}
+
 TEST(Placement, AWrapGoesRoundTheWayItsBandAlreadyRuns) {
   // The band runs anticlockwise (seen from above) from the left end to the
   // right: the left end winds on clockwise, the right end anticlockwise.
@@ -104,14 +112,65 @@ TEST(Placement, AWrapGoesRoundTheWayItsBandAlreadyRuns) {
     ASSERT_TRUE(c.schedule) << c.diagnostics;
     const sched::Track* wrap = first_track(*c.schedule, "wrap");
     ASSERT_NE(wrap, nullptr);
-    const double turns = compiler::paths::winding_turns(wrap->waypoints, Vec3(0, 1.0, 0));
-    EXPECT_NEAR(turns, sign, 0.1) << end;
+    ASSERT_TRUE(wrap->lay.has_value()) << "a free end round the band it was placed with is laid on";
+    const double turns = compiler::paths::winding_turns(laid_top_row(*wrap), Vec3(0, 1.0, 0));
+    EXPECT_NEAR(turns, sign, 0.05) << end;
   }
 }
 
+TEST(Placement, AWrapLaysEachLayerClearOfTheOneBeneathWithoutStretchingARow) {
+  auto c = compile_text("garment sari = rectangle(5 m, 0.8 m)\n"
+                        "place sari around waist leaving sari.end.left free\n"
+                        "wrap sari.end.left around waist turns 2\n");
+  ASSERT_TRUE(c.schedule) << c.diagnostics;
+  const sched::Track* wrap = first_track(*c.schedule, "wrap");
+  ASSERT_NE(wrap, nullptr);
+  ASSERT_TRUE(wrap->lay.has_value());
+  const sched::Lay& lay = *wrap->lay;
+  const sched::LayPath path(lay);
+  // Two turns' worth of cloth is laid; 5 m leaves enough for it.
+  EXPECT_NEAR(lay.length, path.length_for_turns(2), 1e-9);
+  EXPECT_EQ(c.diagnostics.find("D0508"), std::string::npos) << c.diagnostics;
+  // Along a row, laid cloth keeps its length: 1 cm of cloth is 1 cm of spiral.
+  const auto row = laid_top_row(*wrap);
+  for (size_t k = 1; k < row.size(); ++k) EXPECT_NEAR((row[k] - row[k - 1]).norm(), 0.01, 2e-4) << k;
+  // Each row lies directly under the one above: a column of the cloth hangs straight.
+  const Vec3 top = path.at(lay.length, 1.0, 0), low = path.at(lay.length, 1.0, 0.5);
+  EXPECT_NEAR((top - low).norm(), 0.5, 1e-9);
+  EXPECT_NEAR(top.x(), low.x(), 1e-12);
+  // A turn later, at the same bearing, the cloth is one gap further out, and
+  // the gap is wider than twice what the solver keeps cloth apart by.
+  EXPECT_GE(lay.gap, 0.004);
+  int compared = 0;
+  for (double d = 0.2; d + 0.01 < path.length_for_turns(1); d += 0.1) {
+    const Vec3 p = path.at(lay.length, d, 0);
+    const double bearing = std::atan2(p.x(), p.z());
+    // The next lap's point at this bearing: search along the spiral one turn on.
+    double best = 1e9, radius_then = 0;
+    for (double e = d + 0.5; e < lay.length; e += 0.002) {
+      const Vec3 q = path.at(lay.length, e, 0);
+      const double diff = std::abs(std::remainder(std::atan2(q.x(), q.z()) - bearing, 2 * std::numbers::pi));
+      if (diff < best) {
+        best = diff;
+        radius_then = std::hypot(q.x(), q.z());
+      }
+    }
+    if (best > 0.01) continue;
+    ++compared;
+    EXPECT_NEAR(radius_then - std::hypot(p.x(), p.z()), lay.gap, 0.002) << d;
+  }
+  EXPECT_GE(compared, 5);
+  // What is laid stays held at the top edge after the wrap.
+  bool top_held = false;
+  for (const auto& t : c.schedule->tracks)
+    if (t.verb == "wrap" && !t.lay && t.start == wrap->end && std::isinf(t.release)) top_held = !t.nodes.empty();
+  EXPECT_TRUE(top_held);
+}
+
 TEST(Placement, AWrapThatNeedsMoreClothThanIsFreeWarns) {
-  // The toy waist is a circle of 15 cm: with its clearance and the layers
-  // a turn takes about 1.16 m. A 3 m cloth leaves 2.14 m free beyond its band.
+  // The toy waist is a circle of 15 cm, 17 cm with the clearance: its band
+  // takes 0.91 m of a 3 m cloth and leaves 2.09 m free. Its coarse mesh
+  // lays the turns far apart, so two of them take 2.92 m.
   auto two = compile_text("garment sari = rectangle(3 m, 0.8 m)\n"
                           "place sari around waist leaving sari.end.left free\n"
                           "wrap sari.end.left around waist turns 1.5\n");
@@ -121,22 +180,27 @@ TEST(Placement, AWrapThatNeedsMoreClothThanIsFreeWarns) {
                             "place sari around waist leaving sari.end.left free\n"
                             "wrap sari.end.left around waist turns 2\n");
   ASSERT_TRUE(three.schedule) << three.diagnostics;
-  EXPECT_NE(three.diagnostics.find("test.drape:3:1: warning[D0508]: 2 turns round the waist take about 2.32 m of "
-                                   "cloth, but only 2.14 m is free"),
+  EXPECT_NE(three.diagnostics.find("test.drape:3:1: warning[D0508]: 2 turns round the waist take about 2.92 m of "
+                                   "cloth, but only 2.09 m is free beyond the band: it goes about 1.4 turns round"),
             std::string::npos)
       << three.diagnostics;
+  // The lay takes what there is.
+  const sched::Track* wrap = first_track(*three.schedule, "wrap");
+  ASSERT_NE(wrap, nullptr);
+  ASSERT_TRUE(wrap->lay.has_value());
+  EXPECT_NEAR(wrap->lay->length, 2.09, 0.01);
 }
 
 TEST(Placement, AHandGripsTheClothRoundACorner) {
   auto c = compile_text("garment sari = rectangle(3 m, 0.8 m)\n"
                         "  resolution 2.5 cm\n"
                         "place sari around waist leaving sari.end.left free\n"
-                        "wrap sari.corner.top_left around waist turns 1\n");
+                        "lift sari.corner.top_left to waist.front\n");
   ASSERT_TRUE(c.schedule) << c.diagnostics;
-  const sched::Track* wrap = first_track(*c.schedule, "wrap");
-  ASSERT_NE(wrap, nullptr);
+  const sched::Track* lift = first_track(*c.schedule, "lift");
+  ASSERT_NE(lift, nullptr);
   // Nodes every 2.5 cm, 121 to a row: a fist (5 cm) round the corner.
-  EXPECT_EQ(wrap->nodes, (std::vector<int>{0, 1, 2, 121, 122, 242}));
+  EXPECT_EQ(lift->nodes, (std::vector<int>{0, 1, 2, 121, 122, 242}));
 }
 
 // A hand that throws an end over a shoulder turns it over on the way: an

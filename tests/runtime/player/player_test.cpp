@@ -289,5 +289,83 @@ TEST(Expectations, WrapsCountsLayersRoundTheRing) {
   EXPECT_FALSE(evaluate_expectation(e, pos, tris, far_away).passed);
 }
 
+// A 60 cm cloth laid on round a vertical axis as a wrap lays it: every
+// node follows the lay, so at the end each is where the spiral puts it,
+// and the whole lay goes through the schedule's JSON form and back.
+TEST(Player, ALayPutsEveryNodeOnItsSpiral) {
+  sched::Schedule s = flat_cloth(1.0);
+  // Hanging in the x-y plane from its top edge, in front of the axis.
+  PatternLibrary lib;
+  std::string err;
+  auto pat = lib.make(s.garments[0].pattern, &err);
+  ASSERT_TRUE(pat) << err;
+  sched::Lay lay;
+  lay.centre = Eigen::Vector3d(0, 1.0, 0);
+  lay.rx = lay.rz = 0.15;
+  lay.start_angle = std::numbers::pi;  // at the front (+z)
+  lay.direction = 1;
+  lay.gap = 0.01;
+  lay.length = 0.6;
+  sched::Track t;
+  t.id = 1;
+  t.garment = "cloth";
+  t.verb = "wrap";
+  t.start = 0;
+  t.end = 1.0;
+  const sched::LayPath path(lay);
+  for (size_t i = 0; i < pat->node_count(); ++i) {
+    const Eigen::Vector2d uv = pat->node_uv(i);
+    t.nodes.push_back(static_cast<int>(i));
+    lay.distance.push_back(uv.x());
+    lay.drop.push_back(uv.y());
+    // Held out at 40 degrees from the spiral's tangent: the lay swings it round.
+    s.garments[0].initial_positions[i] = path.at(0, uv.x(), uv.y(), 40 * std::numbers::pi / 180);
+  }
+  t.lay = lay;
+  s.tracks.push_back(t);
+  s.duration = 1.2;
+  auto back = sched::from_json(sched::to_json(s), &err);
+  ASSERT_TRUE(back) << err;
+  ASSERT_TRUE(back->tracks[0].lay.has_value());
+  EXPECT_EQ(back->tracks[0].lay->distance, lay.distance);
+  EXPECT_NE(sched::to_text(s).find("  lay 0.600 m round"), std::string::npos) << sched::to_text(s);
+  DrapeResult r;
+  ASSERT_TRUE(play_in_air(*back, &r));
+  double worst = 0;
+  for (size_t k = 0; k < t.nodes.size(); ++k)
+    worst = std::max(worst, (r.garments[0].positions[k] - path.at(0.6, lay.distance[k], lay.drop[k])).norm());
+  EXPECT_LT(worst, 1e-3);
+  // Wound on, not stretched.
+  EXPECT_LT(r.strain_max, 0.01);
+  // A lay whose per-node lists do not match its nodes is a malformed schedule.
+  nlohmann::json j = sched::to_json(s);
+  j["tracks"][0]["lay"]["drop"].erase(0);
+  EXPECT_FALSE(sched::from_json(j, &err));
+  EXPECT_NE(err.find("its lay has"), std::string::npos) << err;
+}
+
+// A skirt hanging over a knee covers it though no cloth touches it.
+TEST(Expectations, ClothHangingOverALandmarkCoversIt) {
+  std::vector<Eigen::Vector3d> pos = {{-0.2, 0.3, 0.15}, {0.2, 0.3, 0.15}, {0.0, 0.7, 0.15}};
+  std::vector<std::array<int, 3>> tris = {{0, 1, 2}};
+  sched::Expectation e;
+  e.kind = sched::Expectation::Kind::Covers;
+  e.text = "covers knee.left";
+  e.landmark = "knee.left";
+  e.target.point = Eigen::Vector3d(0, 0.45, 0.05);
+  e.target.normal = Eigen::Vector3d(0, 0, 1);
+  Sphere far_away(Eigen::Vector3d(0, -10, 0), 0.1);
+  auto res = evaluate_expectation(e, pos, tris, far_away);
+  EXPECT_TRUE(res.passed) << res.detail;
+  EXPECT_NE(res.detail.find("hangs over knee.left, 10.0 cm out"), std::string::npos) << res.detail;
+  // Behind the knee it does not.
+  e.target.normal = Eigen::Vector3d(0, 0, -1);
+  res = evaluate_expectation(e, pos, tris, far_away);
+  EXPECT_FALSE(res.passed) << res.detail;
+  EXPECT_NE(res.detail.find("none hangs over it"), std::string::npos) << res.detail;
+  e.kind = sched::Expectation::Kind::Bare;
+  EXPECT_TRUE(evaluate_expectation(e, pos, tris, far_away).passed);
+}
+
 }  // namespace
 }  // namespace drape::runtime
