@@ -286,6 +286,9 @@ class Compiler {
                                                const Vec3& to, const Vec3& over) const;
   GarmentState* garment(const std::string& name);
   void set_nominal(const Selection& s, const std::vector<Vec3>& pos);
+  // How much cloth lies in the pattern between a selection's centre and the
+  // nearest node still held at `start` by something the action keeps.
+  double free_cloth(const GarmentState& g, const Selection& subject, double start);
   // `wrap` of a free end of a garment placed round the same ring: lays the
   // end on round the band (sched::Lay). False when it does not apply.
   bool lay_wrap(const ast::Action& a, const Selection& subject, GarmentState& g, const std::string& ring_name,
@@ -2021,6 +2024,25 @@ void Compiler::place(const ast::Action& a, const Selection& subject, const Sourc
   hold(free_end_top, sched::TrackKind::Drive, true);
 }
 
+double Compiler::free_cloth(const GarmentState& g, const Selection& subject, double start) {
+  Vec2 uv_end = Vec2::Zero();
+  for (int nd : subject.nodes) uv_end += g.pattern->node_uv(static_cast<size_t>(nd));
+  uv_end /= static_cast<double>(subject.nodes.size());
+  std::vector<char> in_subject(g.pattern->node_count(), 0);
+  for (int nd : subject.nodes) in_subject[static_cast<size_t>(nd)] = 1;
+  double free_len = std::numeric_limits<double>::infinity();
+  const auto& lets_go = first_action_holds_[g.name];  // lets go as this action starts
+  for (size_t k = 0; k < tracks_.size(); ++k) {
+    const auto& pt = tracks_[k];
+    if (pt.track.garment != g.name || pt.track.release <= start) continue;
+    if (std::find(lets_go.begin(), lets_go.end(), k) != lets_go.end()) continue;
+    for (int nd : pt.track.nodes)
+      if (!in_subject[static_cast<size_t>(nd)])
+        free_len = std::min(free_len, (g.pattern->node_uv(static_cast<size_t>(nd)) - uv_end).norm());
+  }
+  return free_len;
+}
+
 bool Compiler::lay_wrap(const ast::Action& a, const Selection& subject, GarmentState& g, const std::string& ring_name,
                         double turns, double start, double dur, const SourceFile& f, ActionResult* res) {
   if (!g.ring_band || g.ring_band->ring != ring_name || clause(a, "direction")) return false;
@@ -2113,6 +2135,7 @@ bool Compiler::lay_wrap(const ast::Action& a, const Selection& subject, GarmentS
   sched::Track hold;
   hold.garment = g.name;
   hold.verb = "wrap";
+  hold.kind = sched::TrackKind::Tuck;  // tucked in with the band: a bare `release` leaves it
   hold.start = hold.end = t.end;
   hold.from_current = true;
   hold.keep_shape = true;
@@ -2171,6 +2194,8 @@ ActionResult Compiler::action(const ast::Action& a, ActionContext ctx) {
         res.ok = false;
         return res;
       }
+    } else if (ctx.chain_subject) {
+      what = ctx.chain_subject;  // `throw ... then release`: lets go of what was thrown
     }
     int released = 0;
     std::set<int> set;
@@ -2465,16 +2490,7 @@ ActionResult Compiler::action(const ast::Action& a, ActionContext ctx) {
         uv_end /= static_cast<double>(subject->nodes.size());
         std::vector<char> in_subject(g->pattern->node_count(), 0);
         for (int nd : subject->nodes) in_subject[static_cast<size_t>(nd)] = 1;
-        double free_len = std::numeric_limits<double>::infinity();
-        const auto& lets_go = first_action_holds_[g->name];  // lets go as this action starts
-        for (size_t k = 0; k < tracks_.size(); ++k) {
-          const auto& pt = tracks_[k];
-          if (pt.track.garment != g->name || pt.track.release <= start) continue;
-          if (std::find(lets_go.begin(), lets_go.end(), k) != lets_go.end()) continue;
-          for (int nd : pt.track.nodes)
-            if (!in_subject[static_cast<size_t>(nd)])
-              free_len = std::min(free_len, (g->pattern->node_uv(static_cast<size_t>(nd)) - uv_end).norm());
-        }
+        const double free_len = free_cloth(*g, *subject, start);
         if (std::isfinite(free_len) && wound > free_len) {
           diags_.warning(&f, a.span, "D0508",
                          fmt::format("{:g} turns round the {} take about {:.2f} m of cloth, but only {:.2f} m is free "
@@ -2527,7 +2543,20 @@ ActionResult Compiler::action(const ast::Action& a, ActionContext ctx) {
         return res;
       }
       target_lm = over;
-      auto path = paths::throw_over(*body_, from, *over, std::max(clearance, 0.08));
+      // The hand carries the end over and down the far side as far as the
+      // cloth between it and where the garment is held allows (down to
+      // 60 cm), so that enough hangs behind to stay when it is let go.
+      double reach = 0.25;
+      if (const double free_len = free_cloth(*g, *subject, start); std::isfinite(free_len)) {
+        double held_to_top = std::numeric_limits<double>::infinity();
+        for (const auto& pt : tracks_) {
+          if (pt.track.garment != g->name || pt.track.release <= start) continue;
+          for (int nd : pt.track.nodes)
+            held_to_top = std::min(held_to_top, (g->nominal[static_cast<size_t>(nd)] - over->point).norm());
+        }
+        if (std::isfinite(held_to_top)) reach = std::clamp(free_len - held_to_top - 0.15, 0.25, 0.6);
+      }
+      auto path = paths::throw_over(*body_, from, *over, std::max(clearance, 0.08), reach);
       t.waypoints = path.points;
       // The hand turns as it throws: the cloth it holds leaves it towards
       // the rest of the garment before, and back up over the landmark
@@ -2536,6 +2565,18 @@ ActionResult Compiler::action(const ast::Action& a, ActionContext ctx) {
       if (auto r = turn_of_throw(*g, *subject, from, t.waypoints.back(), over->point)) {
         const Eigen::AngleAxisd aa(*r);
         if (aa.angle() > 1e-6) t.turn = aa.axis() * aa.angle();
+      }
+      {
+        // What is wider than two hands cannot be thrown spread: the hands
+        // gather it as they lift it (a sari's end, a metre wide, goes over
+        // the shoulder as a bunch a hand wide).
+        constexpr double kTwoHands = 0.4, kBunch = 0.15;
+        double extent = 0;
+        for (const auto& p : start_pos) extent = std::max(extent, 2 * (p - from).norm());
+        if (extent > kTwoHands) {
+          gather(kBunch / extent);
+          t.turn = Vec3::Zero();
+        }
       }
       if (clause(a, "release after pass")) {
         t.release = time_at_fraction(start, start + dur, path.pass_fraction);

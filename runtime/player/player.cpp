@@ -317,6 +317,17 @@ bool Play(const sched::Schedule& schedule, const Collider& body, PatternSource& 
       }
       targets_at(lt, te0, &a);
       targets_at(lt, te1, &b);
+      if (std::getenv("DRAPE_TRACE_TRACK") && std::atoi(std::getenv("DRAPE_TRACE_TRACK")) == tr.id && k % 6 == 0) {
+        Eigen::Vector3d tc = Eigen::Vector3d::Zero(), ac = Eigen::Vector3d::Zero();
+        for (size_t i = 0; i < tr.nodes.size(); ++i) {
+          tc += b[i];
+          ac += pos[lt.offset + static_cast<size_t>(tr.nodes[i])];
+        }
+        tc /= static_cast<double>(tr.nodes.size());
+        ac /= static_cast<double>(tr.nodes.size());
+        std::fprintf(stderr, "track %d t=%.2f lag=%.2f w=%.2f target (%.2f %.2f %.2f) at (%.2f %.2f %.2f) held strain %.3f\n", tr.id, t1,
+                     lt.lag, w, tc.x(), tc.y(), tc.z(), ac.x(), ac.y(), ac.z(), held_strain(lt));
+      }
       for (size_t i = 0; i < tr.nodes.size(); ++i) solver.attach(static_cast<int>(lt.offset) + tr.nodes[i], a[i], b[i], w);
       // When the drive ends, check that the nodes got there.
       if (!lt.checked_reach && te1 >= tr.end + 0.3 && (std::isinf(tr.release) || tr.release > t1)) {
