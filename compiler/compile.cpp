@@ -2543,11 +2543,18 @@ ActionResult Compiler::action(const ast::Action& a, ActionContext ctx) {
         return res;
       }
       target_lm = over;
-      // The hand carries the end over and down the far side as far as the
+      // What is wider than two hands cannot be thrown spread: the hands
+      // gather it as they lift it (a sari's end, a metre wide, goes over
+      // the shoulder as a bunch a hand wide).
+      constexpr double kTwoHands = 0.4, kBunch = 0.15;
+      double extent = 0;
+      for (const auto& p : start_pos) extent = std::max(extent, 2 * (p - from).norm());
+      const bool gathered = extent > kTwoHands;
+      // A gathered end is carried over and down the far side as far as the
       // cloth between it and where the garment is held allows (down to
       // 60 cm), so that enough hangs behind to stay when it is let go.
       double reach = 0.25;
-      if (const double free_len = free_cloth(*g, *subject, start); std::isfinite(free_len)) {
+      if (const double free_len = free_cloth(*g, *subject, start); gathered && std::isfinite(free_len)) {
         double held_to_top = std::numeric_limits<double>::infinity();
         for (const auto& pt : tracks_) {
           if (pt.track.garment != g->name || pt.track.release <= start) continue;
@@ -2566,17 +2573,9 @@ ActionResult Compiler::action(const ast::Action& a, ActionContext ctx) {
         const Eigen::AngleAxisd aa(*r);
         if (aa.angle() > 1e-6) t.turn = aa.axis() * aa.angle();
       }
-      {
-        // What is wider than two hands cannot be thrown spread: the hands
-        // gather it as they lift it (a sari's end, a metre wide, goes over
-        // the shoulder as a bunch a hand wide).
-        constexpr double kTwoHands = 0.4, kBunch = 0.15;
-        double extent = 0;
-        for (const auto& p : start_pos) extent = std::max(extent, 2 * (p - from).norm());
-        if (extent > kTwoHands) {
-          gather(kBunch / extent);
-          t.turn = Vec3::Zero();
-        }
+      if (gathered) {
+        gather(kBunch / extent);
+        t.turn = Vec3::Zero();
       }
       if (clause(a, "release after pass")) {
         t.release = time_at_fraction(start, start + dur, path.pass_fraction);

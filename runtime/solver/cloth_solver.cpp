@@ -283,7 +283,10 @@ void ClothSolver::Impl::build_tethers() {
   const int k = std::min<int>(kTethersPerVertex, static_cast<int>(pins.size()));
   std::vector<int> pin_of(static_cast<size_t>(nv) * static_cast<size_t>(k), -1);
   std::vector<double> len_of(pin_of.size(), 0.0);
-  const double limit = 1.0 + std::max(0.0, mat.strain_limit);
+  // Half the strain limit of slack: cloth hanging from its pins stretches
+  // by no more than that overall, so one edge's share of the solver's error
+  // on top still stays within the limit.
+  const double limit = 1.0 + 0.5 * std::max(0.0, mat.strain_limit);
   pool.parallel_for(nv, [&](int b, int e) {
     std::vector<std::pair<double, int>> best;
     for (int i = b; i < e; ++i) {
