@@ -519,44 +519,40 @@ void ClothSolver::Impl::substep(double h, double frac_end, bool last) {
   // The last substep of a step clamps harder: its state is what the caller
   // sees (and writes out).
   const double limit = 1.0 + std::max(0.0, mat.strain_limit);
-  // Clamps every edge longer than the limit, colour by colour, up to
-  // `iterations` passes or until a pass finds none.
-  auto clamp_strain = [&](int iterations, bool count_worst, double max_stretch) {
-    for (int it = 0; it < iterations; ++it) {
-      std::atomic<int> clamped{0};
-      for_colour_runs(edge_colours, kGrainStrainLimit, [&](const int* ids, int count) {
-        // Counted per run: an atomic per clamped edge would bounce its cache
-        // line between the cores.
-        int run_clamped = 0;
-        double run_worst = 0.0;
-        for (int k = 0; k < count; ++k) {
-          const int e = ids[k];
-          const auto& ed = edges[static_cast<size_t>(e)];
-          Vec3& xa = x[static_cast<size_t>(ed[0])];
-          Vec3& xb = x[static_cast<size_t>(ed[1])];
-          const double max_len = edge_rest[static_cast<size_t>(e)] * max_stretch;
-          // Most edges are within the limit: compare squared lengths first.
-          if ((xa - xb).squaredNorm() <= max_len * max_len) continue;
-          const double wa = inv_mass[static_cast<size_t>(ed[0])], wb = inv_mass[static_cast<size_t>(ed[1])];
-          if (wa + wb <= 0.0) continue;
-          Vec3 n;
-          const double c = edge_length_value(xa, xb, max_len, &n);
-          if (c <= 0.0) continue;
-          ++run_clamped;
-          if (count_worst && it == 0) run_worst = std::max(run_worst, (c + max_len) / edge_rest[static_cast<size_t>(e)] - 1.0);
-          const double sc = c / (wa + wb);
-          xa -= (wa * sc) * n;
-          xb += (wb * sc) * n;
-        }
-        if (run_clamped > 0) clamped.fetch_add(run_clamped, std::memory_order_relaxed);
-        if (run_worst > 0.0) atomic_max(worst_strain, run_worst);
-      });
-      // Stop once a pass found nothing to clamp (the count does not depend on
-      // the thread count, so neither does the number of passes).
-      if (clamped.load() == 0) break;
-    }
-  };
-  clamp_strain(opt.strain_limit_iterations * (last ? 4 : 1), true, limit);
+  const int clamp_iterations = opt.strain_limit_iterations * (last ? 4 : 1);
+  for (int it = 0; it < clamp_iterations; ++it) {
+    std::atomic<int> clamped{0};
+    for_colour_runs(edge_colours, kGrainStrainLimit, [&](const int* ids, int count) {
+      // Counted per run: an atomic per clamped edge would bounce its cache
+      // line between the cores.
+      int run_clamped = 0;
+      double run_worst = 0.0;
+      for (int k = 0; k < count; ++k) {
+        const int e = ids[k];
+        const auto& ed = edges[static_cast<size_t>(e)];
+        Vec3& xa = x[static_cast<size_t>(ed[0])];
+        Vec3& xb = x[static_cast<size_t>(ed[1])];
+        const double max_len = edge_rest[static_cast<size_t>(e)] * limit;
+        // Most edges are within the limit: compare squared lengths first.
+        if ((xa - xb).squaredNorm() <= max_len * max_len) continue;
+        const double wa = inv_mass[static_cast<size_t>(ed[0])], wb = inv_mass[static_cast<size_t>(ed[1])];
+        if (wa + wb <= 0.0) continue;
+        Vec3 n;
+        const double c = edge_length_value(xa, xb, max_len, &n);
+        if (c <= 0.0) continue;
+        ++run_clamped;
+        if (it == 0) run_worst = std::max(run_worst, (c + max_len) / edge_rest[static_cast<size_t>(e)] - 1.0);
+        const double sc = c / (wa + wb);
+        xa -= (wa * sc) * n;
+        xb += (wb * sc) * n;
+      }
+      if (run_clamped > 0) clamped.fetch_add(run_clamped, std::memory_order_relaxed);
+      if (run_worst > 0.0) atomic_max(worst_strain, run_worst);
+    });
+    // Stop once a pass found nothing to clamp (the count does not depend on
+    // the thread count, so neither does the number of passes).
+    if (clamped.load() == 0) break;
+  }
 
   clock.lap(&sec.strain_limit);
 
@@ -607,15 +603,6 @@ void ClothSolver::Impl::substep(double h, double frac_end, bool last) {
     stats.active_self_contacts = active;
   }
   clock.lap(&sec.self_contact);
-  // What the caller sees is within the limit: contact may have stretched an
-  // edge again by a hair, and a last clamp takes that back (by far less
-  // than the thickness, so it cannot undo what contact did).
-  if (last && (opt.self_collision || !colliders.empty() || ground)) {
-    // A hair inside the limit, so that rounding does not leave an edge a
-    // hair beyond it.
-    clamp_strain(opt.strain_limit_iterations * 4, false, 1.0 + 0.999 * std::max(0.0, mat.strain_limit));
-    clock.lap(&sec.strain_limit);
-  }
 
   // Velocities from the positions.
   const double inv_h = 1.0 / h;
