@@ -1,0 +1,53 @@
+// The standard library's styles, each draped for real on the default body at
+// a coarse resolution (fast enough for CI): it completes, its own `expect`
+// lines pass, no cloth triangles cross, no cloth vertex is deeper than the
+// thickness in the body, and no edge is stretched past the material's limit.
+//
+// Only the styles that drape are listed; the others are the open part of
+// issue 7 (see docs/gallery.md).
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "tests/cli/run_drape.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+class StyleDrapes : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(StyleDrapes, OnTheDefaultBodyWithItsExpectationsAndNoCrossingPenetrationOrOverstretch) {
+  const std::string style = GetParam();
+  const fs::path dir = fs::temp_directory_path() / ("drape_style_test_" + style);
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const fs::path report = dir / "report.json";
+  const auto run = drape::testing::drape("run " + style + " -q --quality draft --set resolution=5cm -o " +
+                                         (dir / (style + ".glb")).string() + " --report " + report.string());
+  EXPECT_EQ(run.code, 0) << run.out;
+  std::ifstream in(report);
+  ASSERT_TRUE(in) << "no report: " << run.out;
+  const nlohmann::json r = nlohmann::json::parse(in);
+  EXPECT_TRUE(r.at("completed").get<bool>());
+  EXPECT_EQ(r.at("style").get<std::string>(), style);
+  ASSERT_FALSE(r.at("expectations").empty()) << "a style states what a correct result looks like";
+  for (const auto& e : r.at("expectations"))
+    EXPECT_TRUE(e.at("passed").get<bool>()) << e.at("text").get<std::string>() << ": " << e.at("detail").get<std::string>();
+  EXPECT_EQ(r.at("self_intersections").get<int>(), 0);
+  EXPECT_EQ(r.at("penetration").at("count").get<int>(), 0) << "deepest " << r.at("penetration").at("max_depth_m");
+  EXPECT_LE(r.at("strain").at("max").get<double>(), r.at("strain").at("limit").get<double>());
+  EXPECT_TRUE(r.at("problems").empty()) << r.at("problems").dump(2);
+  // It settled.
+  EXPECT_LT(r.at("kinetic_energy_end").get<double>(), 0.01);
+  fs::remove_all(dir);
+}
+
+INSTANTIATE_TEST_SUITE_P(Stdlib, StyleDrapes, ::testing::Values("wrap_around"),
+                         [](const ::testing::TestParamInfo<std::string>& i) { return i.param; });
+
+}  // namespace
