@@ -2093,6 +2093,9 @@ bool Compiler::lay_wrap(const ast::Action& a, const Selection& subject, GarmentS
   }
   const double wanted = sched::LayPath(lay).length_for_turns(turns);
   lay.length = std::min(wanted, free_len);
+  // `wrap ... then tuck`: the end is tucked in, so the wrap goes on round
+  // until it is reached (a dresser does not leave a loose length to tuck).
+  if (a.then && a.then->verb == ast::Verb::Tuck) lay.length = free_len;
   if (wanted > free_len + 0.05) {
     diags_.warning(&f, a.span, "D0508",
                    fmt::format("{:g} turns round the {} take about {:.2f} m of cloth, but only {:.2f} m is free beyond the "

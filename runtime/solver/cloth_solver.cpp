@@ -517,8 +517,9 @@ void ClothSolver::Impl::substep(double h, double frac_end, bool last) {
 
   // Strain limit: no edge longer than (1 + strain_limit) × its rest length.
   // The last substep of a step clamps harder: its state is what the caller
-  // sees (and writes out).
-  const double limit = 1.0 + std::max(0.0, mat.strain_limit);
+  // sees (and writes out). It clamps to 99% of the limit: contact,
+  // projected after it, may stretch an edge by a hair again.
+  const double limit = 1.0 + (last ? 0.99 : 1.0) * std::max(0.0, mat.strain_limit);
   const int clamp_iterations = opt.strain_limit_iterations * (last ? 4 : 1);
   for (int it = 0; it < clamp_iterations; ++it) {
     std::atomic<int> clamped{0};
