@@ -2548,25 +2548,13 @@ ActionResult Compiler::action(const ast::Action& a, ActionContext ctx) {
       target_lm = over;
       // What is wider than two hands cannot be thrown spread: the hands
       // gather it as they lift it (a sari's end, a metre wide, goes over
-      // the shoulder as a bunch a hand wide).
-      constexpr double kTwoHands = 0.4, kBunch = 0.15;
+      // the shoulder gathered to 40 cm; gathered tighter, the cloth next to
+      // the bunch tears and tangles).
+      constexpr double kTwoHands = 0.4, kBunch = 0.4;
       double extent = 0;
       for (const auto& p : start_pos) extent = std::max(extent, 2 * (p - from).norm());
       const bool gathered = extent > kTwoHands;
-      // A gathered end is carried over and down the far side as far as the
-      // cloth between it and where the garment is held allows (down to
-      // 60 cm), so that enough hangs behind to stay when it is let go.
-      double reach = 0.25;
-      if (const double free_len = free_cloth(*g, *subject, start); gathered && std::isfinite(free_len)) {
-        double held_to_top = std::numeric_limits<double>::infinity();
-        for (const auto& pt : tracks_) {
-          if (pt.track.garment != g->name || pt.track.release <= start) continue;
-          for (int nd : pt.track.nodes)
-            held_to_top = std::min(held_to_top, (g->nominal[static_cast<size_t>(nd)] - over->point).norm());
-        }
-        if (std::isfinite(held_to_top)) reach = std::clamp(free_len - held_to_top - 0.15, 0.25, 0.6);
-      }
-      auto path = paths::throw_over(*body_, from, *over, std::max(clearance, 0.08), reach);
+      auto path = paths::throw_over(*body_, from, *over, std::max(clearance, 0.08));
       t.waypoints = path.points;
       // The hand turns as it throws: the cloth it holds leaves it towards
       // the rest of the garment before, and back up over the landmark

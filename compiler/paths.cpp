@@ -181,7 +181,7 @@ std::vector<Vec3> between_legs(const BodyInfo& body, const Vec3& from, const Vec
   return thin(dense, 0.05);
 }
 
-ThrowPath throw_over(const BodyInfo& body, const Vec3& from, const Landmark& over, double clearance, double reach) {
+ThrowPath throw_over(const BodyInfo& body, const Vec3& from, const Landmark& over, double clearance) {
   const Vec3 top = over.point + over.normal.normalized() * clearance;
   // Which way it crosses: over a shoulder the cloth goes from back to front
   // (or front to back), across the line from the body's axis out to the
@@ -206,8 +206,6 @@ ThrowPath throw_over(const BodyInfo& body, const Vec3& from, const Landmark& ove
   Vec3 land = top + horiz * 0.25 - Vec3(0, 0.25, 0);
   ThrowPath t;
   std::vector<Vec3> pts{before, lift_up, after, land};
-  // Carried further down, it goes straight down the far side.
-  if (reach > 0.25 + 1e-9) pts.push_back(top + horiz * 0.25 - Vec3(0, reach, 0));
   for (auto& p : pts) {
     Vec3 n;
     double d = body.signed_distance(p, &n);

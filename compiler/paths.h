@@ -41,10 +41,7 @@ struct ThrowPath {
 
 // An arc from `from` up and over `over` (a landmark with outward normal) at
 // `clearance` above it, and down the far side.
-// It lands `reach` below the top on the far side (a hand's length, 25 cm,
-// unless the cloth is long enough to be carried further down).
-ThrowPath throw_over(const BodyInfo& body, const Vec3& from, const Landmark& over, double clearance,
-                     double reach = 0.25);
+ThrowPath throw_over(const BodyInfo& body, const Vec3& from, const Landmark& over, double clearance);
 
 // Each point taken to the ring at its own bearing round the ring's centre,
 // `out` beyond the ring (an ellipse of the ring's semi-axes): a hem lifted
