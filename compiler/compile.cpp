@@ -1837,6 +1837,22 @@ void Compiler::place(const ast::Action& a, const Selection& subject, const Sourc
         rx = std::max(rx, other->ring_radius_x + std::abs(other->ring_center.x() - ring->ring_center.x()));
         rz = std::max(rz, other->ring_radius_z + std::abs(other->ring_center.z() - ring->ring_center.z()));
       }
+      // And clear of the legs where they stand wider than the hips (a wide
+      // stance): widened until every row is outside the body, up to half
+      // as wide again. Not for the feet: the hem may rest on them.
+      auto clear = [&](double sx, double sz) {
+        for (double drop = 0; drop <= depth; drop += 0.05)
+          for (int k = 0; k < 36; ++k) {
+            const double th = 2 * std::numbers::pi * k / 36;
+            const Vec3 p = ring->ring_center + Vec3((sx + clearance * 0.5) * std::sin(th), -drop, (sz + clearance * 0.5) * std::cos(th));
+            if (p.y() > 0.15 && body_->signed_distance(p, nullptr) < 0) return false;
+          }
+        return true;
+      };
+      double grow = 1.0;
+      while (grow < 1.5 - 1e-9 && !clear(rx * grow, rz * grow)) grow += 0.02;
+      rx *= grow;
+      rz *= grow;
     }
     rx += clearance;
     rz += clearance;
@@ -1880,8 +1896,17 @@ void Compiler::place(const ast::Action& a, const Selection& subject, const Sourc
     // drop, and keeps its length: lower rows cover less of the (larger)
     // ellipse, so the band is not stretched; the rest of each row goes on
     // as a free end from where its part of the band stops.
-    const double scale = cum.back() / band;
+    // A cloth shorter than the band goes part of the way round, unstretched.
+    const double scale = 1.0;
     const double s_mid = cum.back() / 2, u_mid = u0 + band / 2;
+    // The angle round the ellipse at arc length s.
+    auto angle_at = [&](double s) {
+      s = std::clamp(s, 0.0, cum.back());
+      size_t k = static_cast<size_t>(std::lower_bound(cum.begin(), cum.end(), s) - cum.begin());
+      k = std::clamp<size_t>(k, 1, kSamples);
+      const double t = (s - cum[k - 1]) / std::max(1e-12, cum[k] - cum[k - 1]);
+      return ang[k - 1] + t * (ang[k] - ang[k - 1]);
+    };
     g->band_u_mid = u_mid;
     if (flare == 0) {
       GarmentState::RingBand rb;
@@ -1889,8 +1914,8 @@ void Compiler::place(const ast::Action& a, const Selection& subject, const Sourc
       rb.centre = ring->ring_center;
       rb.rx = rx;
       rb.rz = rz;
-      rb.angle_low = ang.front();
-      rb.angle_high = ang.back();
+      rb.angle_low = angle_at(s_mid - band / 2);
+      rb.angle_high = angle_at(s_mid + band / 2);
       rb.u_low = u0;
       rb.u_high = u0 + band;
       rb.v_top = lo.y();
@@ -1902,7 +1927,7 @@ void Compiler::place(const ast::Action& a, const Selection& subject, const Sourc
       double v = uv.y() - lo.y();
       double drop = v * std::cos(flare), grow = v * std::sin(flare);
       const double ratio = (rx + rz) / (rx + rz + 2 * grow);  // row perimeter against the top's, near enough
-      const double half = cum.back() / 2 * ratio;              // half the row's band, in top-row arc length
+      const double half = band / 2 * ratio;                    // half the row's band, in top-row arc length
       double s = s_mid + (uv.x() - u_mid) * scale * ratio;
       Vec3 p;
       if (s < s_mid - half || s > s_mid + half) {
@@ -1911,7 +1936,7 @@ void Compiler::place(const ast::Action& a, const Selection& subject, const Sourc
         // Every row leaves in the top row's direction, so the end stays flat.
         Vec3 tan;
         const bool before = s < s_mid - half;
-        ellipse_at(before ? 0.0 : cum.back(), 0.0, &tan);
+        ellipse_at(before ? s_mid - band / 2 : s_mid + band / 2, 0.0, &tan);
         Vec3 e = ellipse_at(before ? s_mid - half : s_mid + half, grow, nullptr);
         double out = std::abs(uv.x() - u_mid) - band / 2;
         Vec3 dir = before ? Vec3(-tan) : tan;
@@ -2345,8 +2370,14 @@ ActionResult Compiler::action(const ast::Action& a, ActionContext ctx) {
         t.waypoints = {from + Vec3(0, *q, 0)};
         // Raised as it is: a hem lifted by its whole length keeps its
         // spread (gathering it would pull it through the legs); a small
-        // grip is gathered in the hand.
-        if (spread_of(start_pos) <= kMaxGatheredLift) gather(0.2);
+        // grip is gathered in the hand. How wide the grip is, is measured
+        // in the cloth (a hem round the body is narrower across than long).
+        std::vector<Vec3> flat;
+        for (int nd : subject->nodes) {
+          const Vec2 uv = g->pattern->node_uv(static_cast<size_t>(nd));
+          flat.emplace_back(uv.x(), uv.y(), 0);
+        }
+        if (spread_of(flat) <= kMaxGatheredLift) gather(0.2);
       } else {
         target_lm = landmark_clause("to", std::nullopt);
         if (!target_lm) {

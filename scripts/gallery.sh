@@ -3,10 +3,15 @@
 # on the default body. Run after changing a style, the solver or the body.
 #   scripts/gallery.sh            default quality
 #   QUALITY=draft scripts/gallery.sh
+#   QUALITY=draft SET=resolution=5cm TIMEOUT=200 scripts/gallery.sh
+#       coarse; a style still running after TIMEOUT seconds gets no picture
 set -euo pipefail
 cd "$(dirname "$0")/.."
 drape=${DRAPE:-build/release/drape}
 quality=${QUALITY:-normal}
+set_arg=()
+[ -n "${SET:-}" ] && set_arg=(--set "$SET")
+limit=${TIMEOUT:-0}
 [ -x "$drape" ] || scripts/setup.sh
 mkdir -p docs/gallery
 tmp=$(mktemp -d)
@@ -15,7 +20,8 @@ trap 'rm -rf "$tmp"' EXIT
   echo "# Gallery"
   echo
   echo "Every style of the standard library on the default body, front, left side and back."
-  echo "Made by \`scripts/gallery.sh\` (quality: $quality); regenerate it after a change."
+  echo "Made by \`scripts/gallery.sh\` (quality: $quality${SET:+, $SET}); regenerate it after a change."
+  echo "Each says whether the style's own \`expect\` lines passed; \`scripts/acceptance.sh\` checks more (crossings, cloth in the body, strain)."
   echo
 } > "$tmp/gallery.md"
 for f in stdlib/*.drape; do
@@ -24,15 +30,22 @@ for f in stdlib/*.drape; do
   echo "gallery: $name" >&2
   start=$(date +%s)
   status=passed
-  "$drape" run "$f" -q --quality "$quality" -o "$tmp/$name.glb" --png "docs/gallery/$name.png" \
-    --report "$tmp/$name.json" > /dev/null || status="expectations failed"
+  rc=0
+  timeout "$limit" "$drape" run "$f" -q --quality "$quality" "${set_arg[@]}" -o "$tmp/$name.glb" \
+    --png "$tmp/$name.png" --report "$tmp/$name.json" > /dev/null 2>&1 || rc=$?
   secs=$(( $(date +%s) - start ))
+  picture=yes
+  case $rc in
+    0) mv "$tmp/$name.png" "docs/gallery/$name.png" ;;
+    124) status="no picture: still running after $limit s"; picture=no; rm -f "docs/gallery/$name.png" ;;
+    *) if [ -f "$tmp/$name.png" ]; then mv "$tmp/$name.png" "docs/gallery/$name.png"; status="expectations failed"
+       else status="failed (exit $rc), no picture"; picture=no; rm -f "docs/gallery/$name.png"; fi ;;
+  esac
   title=$(sed -n 's/^style [a-z_]* "\(.*\)"$/\1/p' "$f")
   {
     echo "## $title (\`$name\`)"
     echo
-    echo "![$name](gallery/$name.png)"
-    echo
+    if [ "$picture" = yes ]; then echo "![$name](gallery/$name.png)"; echo; fi
     echo "$secs s wall, $status."
     echo
   } >> "$tmp/gallery.md"

@@ -68,8 +68,27 @@ double worst_start_stretch(const sched::Garment& g, double w, double h, double s
 }
 
 TEST(Placement, AroundTheWaistTheClothStartsUnstretched) {
-  // The band flares out like a cone; each row keeps its length, so the hem
-  // is not stretched round the wider cone and the free end stays flat.
+  // The band hangs as a tube (or, with `flare`, a cone); each row keeps its
+  // length, so the hem is not stretched and the free end stays flat.
+  for (const std::string flare : {"", " flare 4 deg"}) {
+    auto c = compile_text("garment sari = rectangle(3 m, 0.8 m)\n"
+                          "place sari around waist leaving sari.end.left free" + flare + "\n"
+                          "settle 1 s\n");
+    ASSERT_TRUE(c.schedule) << c.diagnostics;
+    EXPECT_LT(worst_start_stretch(c.schedule->garments.front(), 3.0, 0.8, 0.1), 0.05) << flare;
+  }
+  // A cloth shorter than the band goes part of the way round, not stretched round it.
+  auto short_one = compile_text("garment sari = rectangle(0.6 m, 0.8 m)\nplace sari around waist\nsettle 1 s\n");
+  ASSERT_TRUE(short_one.schedule) << short_one.diagnostics;
+  EXPECT_LT(worst_start_stretch(short_one.schedule->garments.front(), 0.6, 0.8, 0.1), 0.05);
+  // No node starts in the toy body (its legs widen the tube).
+  {
+    testing::ToyBody toy;
+    const BodyInfo* body = &toy;
+    auto c = compile_text("garment sari = rectangle(3 m, 0.9 m)\nplace sari around waist leaving sari.end.left free\n");
+    ASSERT_TRUE(c.schedule) << c.diagnostics;
+    for (const auto& p : c.schedule->garments.front().initial_positions) EXPECT_GT(body->signed_distance(p, nullptr), 0.0);
+  }
   auto c = compile_text(
       "garment sari = rectangle(3 m, 0.8 m)\n"
       "place sari around waist leaving sari.end.left free\n"
@@ -168,27 +187,28 @@ TEST(Placement, AWrapLaysEachLayerClearOfTheOneBeneathWithoutStretchingARow) {
 }
 
 TEST(Placement, AWrapThatNeedsMoreClothThanIsFreeWarns) {
-  // The toy waist is a circle of 15 cm, 17 cm with the clearance: its band
-  // takes 0.91 m of a 3 m cloth and leaves 2.09 m free. Its coarse mesh
-  // lays the turns far apart, so two of them take 2.92 m.
+  // Round the toy waist (a 15 cm circle), widened to clear the toy's legs:
+  // the band takes 85% of the tube and leaves 2.01 m of a 3 m cloth free.
+  // Its coarse mesh lays the turns far apart, so 1.5 turns take 2.25 m and
+  // two 3.11 m.
+  auto one = compile_text("garment sari = rectangle(3 m, 0.8 m)\n"
+                          "place sari around waist leaving sari.end.left free\n"
+                          "wrap sari.end.left around waist turns 1.2\n");
+  ASSERT_TRUE(one.schedule) << one.diagnostics;
+  EXPECT_EQ(one.diagnostics.find("D0508"), std::string::npos) << one.diagnostics;
   auto two = compile_text("garment sari = rectangle(3 m, 0.8 m)\n"
                           "place sari around waist leaving sari.end.left free\n"
-                          "wrap sari.end.left around waist turns 1.5\n");
+                          "wrap sari.end.left around waist turns 2\n");
   ASSERT_TRUE(two.schedule) << two.diagnostics;
-  EXPECT_EQ(two.diagnostics.find("D0508"), std::string::npos) << two.diagnostics;
-  auto three = compile_text("garment sari = rectangle(3 m, 0.8 m)\n"
-                            "place sari around waist leaving sari.end.left free\n"
-                            "wrap sari.end.left around waist turns 2\n");
-  ASSERT_TRUE(three.schedule) << three.diagnostics;
-  EXPECT_NE(three.diagnostics.find("test.drape:3:1: warning[D0508]: 2 turns round the waist take about 2.92 m of "
-                                   "cloth, but only 2.09 m is free beyond the band: it goes about 1.4 turns round"),
+  EXPECT_NE(two.diagnostics.find("test.drape:3:1: warning[D0508]: 2 turns round the waist take about 3.11 m of "
+                                 "cloth, but only 2.01 m is free beyond the band: it goes about 1.3 turns round"),
             std::string::npos)
-      << three.diagnostics;
+      << two.diagnostics;
   // The lay takes what there is.
-  const sched::Track* wrap = first_track(*three.schedule, "wrap");
+  const sched::Track* wrap = first_track(*two.schedule, "wrap");
   ASSERT_NE(wrap, nullptr);
   ASSERT_TRUE(wrap->lay.has_value());
-  EXPECT_NEAR(wrap->lay->length, 2.09, 0.01);
+  EXPECT_NEAR(wrap->lay->length, 2.01, 0.01);
 }
 
 TEST(Placement, AHandGripsTheClothRoundACorner) {
