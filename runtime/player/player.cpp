@@ -317,6 +317,7 @@ bool Play(const sched::Schedule& schedule, const Collider& body, PatternSource& 
       }
       targets_at(lt, te0, &a);
       targets_at(lt, te1, &b);
+      // DRAPE_TRACE_TRACK=ID: where that track wants its nodes and where they are, every 6th frame.
       if (std::getenv("DRAPE_TRACE_TRACK") && std::atoi(std::getenv("DRAPE_TRACE_TRACK")) == tr.id && k % 6 == 0) {
         Eigen::Vector3d tc = Eigen::Vector3d::Zero(), ac = Eigen::Vector3d::Zero();
         for (size_t i = 0; i < tr.nodes.size(); ++i) {
