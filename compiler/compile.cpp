@@ -350,6 +350,10 @@ constexpr double kMaxTurnedGrip = 0.5;
 // is raised as it lies.
 constexpr double kMaxGatheredLift = 0.5;
 
+// A hold: nodes kept where they are (a place, what a wrap keeps at the
+// waist), as opposed to a track that moves them.
+bool is_hold(const sched::Track& t) { return t.waypoints.empty() && t.end <= t.start + 1e-9 && !t.lay; }
+
 // The largest distance between two of the points.
 double spread_of(const std::vector<Vec3>& points) {
   double extent = 0;
@@ -1643,7 +1647,7 @@ void Compiler::end_holds(const std::vector<int>& nodes, const std::string& gname
     if (!shares) continue;
     // A hold (a place, what a wrap keeps at the waist) does not move, so it
     // can give up just the nodes taken over.
-    if (tr.waypoints.empty() && tr.end <= tr.start + 1e-9 && !tr.lay && tr.release > t) {
+    if (is_hold(tr) && tr.release > t) {
       std::vector<int> keep;
       for (int n : tr.nodes)
         if (!set.count(n)) keep.push_back(n);
@@ -1683,7 +1687,7 @@ sched::Track& Compiler::add_track(sched::Track t, const SourceFile& f, Span span
     }
     }
   }
-  if (!(t.waypoints.empty() && t.end <= t.start + 1e-9) && !t.lay) {
+  if (!is_hold(t) && !t.lay) {
     // Moved again: no longer lying where a wrap laid it.
     if (GarmentState* g = garment(t.garment); g && !g->laid.empty())
       for (int n : t.nodes) g->laid[static_cast<size_t>(n)] = 0;
@@ -1896,8 +1900,8 @@ void Compiler::place(const ast::Action& a, const Selection& subject, const Sourc
     // drop, and keeps its length: lower rows cover less of the (larger)
     // ellipse, so the band is not stretched; the rest of each row goes on
     // as a free end from where its part of the band stops.
-    // A cloth shorter than the band goes part of the way round, unstretched.
-    const double scale = 1.0;
+    // A cloth shorter than the band goes part of the way round, unstretched
+    // (the cloth's u is arc length round the ellipse).
     const double s_mid = cum.back() / 2, u_mid = u0 + band / 2;
     // The angle round the ellipse at arc length s.
     auto angle_at = [&](double s) {
@@ -1928,7 +1932,7 @@ void Compiler::place(const ast::Action& a, const Selection& subject, const Sourc
       double drop = v * std::cos(flare), grow = v * std::sin(flare);
       const double ratio = (rx + rz) / (rx + rz + 2 * grow);  // row perimeter against the top's, near enough
       const double half = band / 2 * ratio;                    // half the row's band, in top-row arc length
-      double s = s_mid + (uv.x() - u_mid) * scale * ratio;
+      double s = s_mid + (uv.x() - u_mid) * ratio;
       Vec3 p;
       if (s < s_mid - half || s > s_mid + half) {
         // A free end: out from the band's end along its tangent, turned

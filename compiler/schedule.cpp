@@ -95,8 +95,6 @@ double LayPath::length_for_turns(double turns) const {
   return cum_[k - 1] + f * (cum_[k] - cum_[k - 1]);
 }
 
-double LayPath::growth_at(double s) const { return growth(psi_at(s)); }
-
 Vec3 LayPath::carry_direction(double laid) const {
   const double psi = psi_at(std::clamp(laid, 0.0, cum_.back()));
   const double h = std::numbers::pi / 720;

@@ -178,8 +178,6 @@ class LayPath {
   Vec3 carry_direction(double laid) const;
   // The cloth length that goes `turns` times round beyond the band's end.
   double length_for_turns(double turns) const;
-  // How far out from the band's ellipse the spiral is at cloth distance s.
-  double growth_at(double s) const;
 
  private:
   double growth(double psi) const;
