@@ -38,6 +38,27 @@ void SelfCollision::build(const std::vector<Vec3>& x, const std::vector<Vec3>& x
   contacts_.clear();
   if (nt == 0) return;
 
+  // Each vertex's neighbours along the mesh's edges (sorted, CSR), once.
+  if (neighbour_offsets_.size() != static_cast<size_t>(nv) + 1) {
+    std::vector<std::vector<int>> around(static_cast<size_t>(nv));
+    for (const auto& tri : triangles)
+      for (int a : tri)
+        for (int b : tri)
+          if (a != b) around[static_cast<size_t>(a)].push_back(b);
+    neighbour_offsets_.assign(1, 0);
+    neighbours_.clear();
+    for (auto& list : around) {
+      std::sort(list.begin(), list.end());
+      list.erase(std::unique(list.begin(), list.end()), list.end());
+      neighbours_.insert(neighbours_.end(), list.begin(), list.end());
+      neighbour_offsets_.push_back(static_cast<int>(neighbours_.size()));
+    }
+  }
+  auto neighbours = [&](int a, int b) {
+    return std::binary_search(neighbours_.begin() + neighbour_offsets_[static_cast<size_t>(a)],
+                              neighbours_.begin() + neighbour_offsets_[static_cast<size_t>(a) + 1], b);
+  };
+
   // Swept, padded boxes of the vertices and of the triangles.
   pool.parallel_for(nv, [&](int b, int e) {
     for (int i = b; i < e; ++i) {
@@ -165,6 +186,14 @@ void SelfCollision::build(const std::vector<Vec3>& x, const std::vector<Vec3>& x
                 const double reach_bound = (sp.motion - move_p).norm() + sp.motion_spread;
                 const double keep = sp.radius + thickness + reach_bound + 2.0 * pad;
                 if ((xp - sp.centre).squaredNorm() > keep * keep) continue;
+                // Nor the triangles round the vertex's neighbours: to reach
+                // one, the cloth would fold flat over a single edge, which
+                // bending does not allow. At rest such a triangle lies
+                // beside the vertex in the cloth's own surface, where the
+                // side of its plane the vertex is on means nothing, and a
+                // pair with the wrong side would push the cloth through
+                // itself at the first bend.
+                if (neighbours(p, tri[0]) || neighbours(p, tri[1]) || neighbours(p, tri[2])) continue;
                 found.push_back(t);
               }
             });

@@ -29,7 +29,8 @@ struct VertexTriangleContact {
 
 class SelfCollision {
  public:
-  // Finds the pairs (vertex p, triangle t not incident to p) whose boxes can
+  // Finds the pairs (vertex p, triangle t not incident to p or to one of
+  // p's neighbours along an edge) whose boxes can
   // come within `thickness` while every vertex moves from x to x_end inside
   // its box grown by `pad`. Positions may be given in a moving frame (x_end
   // less the cloth's common motion): distances are the same in it, and the
@@ -70,6 +71,7 @@ class SelfCollision {
   std::vector<int> bucket_offsets_;
   std::vector<int> bucket_entries_;
   std::vector<std::vector<VertexTriangleContact>> per_thread_;
+  std::vector<int> neighbour_offsets_, neighbours_;  // each vertex's neighbours along an edge (CSR, sorted)
   int builds_ = 0;
 };
 
