@@ -90,6 +90,17 @@ struct ClothSolver::Impl {
   ThreadPool pool;
 
   std::vector<Vec3> x, v, x_prev, x_end;
+  // Each vertex's acceleration over the last step, and its velocity at that
+  // step's start: the self-collision boxes extrapolate with them.
+  std::vector<Vec3> accel, v_step_start;
+  // The frame of the last self-collision search: it moves with the cloth's
+  // mean velocity and acceleration then (a falling cloth's boxes stay the
+  // size of its relative motion, a resting cloth's frame stands still), and
+  // the search holds, across steps, until a vertex leaves its box.
+  Vec3 frame_velocity = Vec3::Zero(), frame_accel = Vec3::Zero();
+  double time = 0.0;        // simulated time at the start of the current step
+  double search_time = 0.0;  // simulated time of the last search
+  bool searched = false;
   std::vector<Vec3> normal;  // unit vertex normals, refreshed each step (for air drag)
   std::vector<double> mass, inv_mass;
   std::vector<double> contact_inv_mass;  // inv_mass, scaled down where a collider supports the vertex
@@ -157,6 +168,8 @@ void ClothSolver::Impl::build() {
   v.assign(static_cast<size_t>(nv), Vec3::Zero());
   x_prev = x;
   x_end = x;
+  accel.assign(static_cast<size_t>(nv), Vec3(0.0, opt.gravity, 0.0));
+  v_step_start = v;
   mass.assign(static_cast<size_t>(nv), 0.0);
   attachments.assign(static_cast<size_t>(nv), Attachment{});
 
@@ -669,50 +682,60 @@ void ClothSolver::step(double dt) {
   // what one substep may add. The boxes are taken in a frame that falls with
   // the cloth's mean velocity: a sheet falling as a whole then has boxes
   // the size of its relative motion, not of its fall.
-  const double g = s.opt.gravity;
-  Vec3 frame_velocity = Vec3::Zero();
-  double frame_start = 0.0;  // time into the step of the last build
-  auto frame_shift = [&](double t) {
-    Vec3 shift = frame_velocity * t;
-    shift.y() += 0.5 * g * t * t;
-    return shift;
+  auto frame_shift = [&](double since_search) {
+    return Vec3(s.frame_velocity * since_search + 0.5 * since_search * since_search * s.frame_accel);
   };
-  auto rebuild = [&](double elapsed) {
+  auto search = [&](double elapsed) {
     PhaseClock clock;
     const double remaining = dt - elapsed;
-    frame_start = elapsed;
-    frame_velocity = Vec3::Zero();
+    s.search_time = s.time + elapsed;
+    s.searched = true;
+    s.frame_velocity = Vec3::Zero();
+    s.frame_accel = Vec3::Zero();
     long long free_count = 0;
     for (int i = 0; i < nv; ++i)
       if (s.inv_mass[static_cast<size_t>(i)] > 0.0) {
-        frame_velocity += s.v[static_cast<size_t>(i)];
+        s.frame_velocity += s.v[static_cast<size_t>(i)];
+        s.frame_accel += s.accel[static_cast<size_t>(i)];
         ++free_count;
       }
-    if (free_count > 0) frame_velocity /= static_cast<double>(free_count);
+    if (free_count > 0) {
+      s.frame_velocity /= static_cast<double>(free_count);
+      s.frame_accel /= static_cast<double>(free_count);
+    }
     const Vec3 shift = frame_shift(remaining);
+    const double half_t2 = 0.5 * remaining * remaining;
     s.pool.parallel_for(nv, [&](int b, int e) {
-      for (int i = b; i < e; ++i) {
-        Vec3 end = s.x[static_cast<size_t>(i)] + s.v[static_cast<size_t>(i)] * remaining;
-        end.y() += 0.5 * g * remaining * remaining;
-        s.x_end[static_cast<size_t>(i)] = end - shift;
-      }
+      for (int i = b; i < e; ++i)
+        s.x_end[static_cast<size_t>(i)] = s.x[static_cast<size_t>(i)] + s.v[static_cast<size_t>(i)] * remaining +
+                                          half_t2 * s.accel[static_cast<size_t>(i)] - shift;
     });
     for (int node : s.attached_nodes)
       s.x_end[static_cast<size_t>(node)] = s.attachments[static_cast<size_t>(node)].to - shift;
     s.self.build(s.x, s.x_end, s.mesh.triangles, 2.0 * s.self_thickness(), s.self_thickness(), s.pool);
     clock.lap(&s.stats.seconds.self_search);
   };
-  if (s.opt.self_collision) rebuild(0.0);
+  auto still_valid = [&](double elapsed) {
+    PhaseClock clock;
+    const bool valid = s.self.valid(s.x, frame_shift(s.time + elapsed - s.search_time), s.pool);
+    clock.lap(&s.stats.seconds.self_search);
+    return valid;
+  };
 
   for (int k = 0; k < n; ++k) {
-    if (s.opt.self_collision && k > 0) {
-      PhaseClock clock;
-      const bool valid = s.self.valid(s.x, frame_shift(k * h - frame_start), s.pool);
-      clock.lap(&s.stats.seconds.self_search);
-      if (!valid) rebuild(k * h);
-    }
+    if (s.opt.self_collision && (!s.searched || !still_valid(k * h))) search(k * h);
     s.substep(h, static_cast<double>(k + 1) / n, k == n - 1);
   }
+  s.time += dt;
+
+  // The acceleration each vertex had over this step predicts the next.
+  const double inv_dt = 1.0 / dt;
+  s.pool.parallel_for(nv, [&](int b, int e) {
+    for (int i = b; i < e; ++i) {
+      s.accel[static_cast<size_t>(i)] = (s.v[static_cast<size_t>(i)] - s.v_step_start[static_cast<size_t>(i)]) * inv_dt;
+      s.v_step_start[static_cast<size_t>(i)] = s.v[static_cast<size_t>(i)];
+    }
+  });
 
   // Attachments not renewed by the next attach() hold where they arrived.
   for (int node : s.attached_nodes) s.attachments[static_cast<size_t>(node)].from = s.attachments[static_cast<size_t>(node)].to;
