@@ -154,8 +154,9 @@ inline double dihedral_angle(const Vec3& a, const Vec3& b, const Vec3& c, const 
     return 0.0;
   }
   const Vec3 eh = e / le;
-  const Vec3 m1 = n1 / std::sqrt(n1sq), m2 = n2 / std::sqrt(n2sq);
-  const double theta = std::atan2(m1.cross(m2).dot(eh), m1.dot(m2));
+  // atan2((m1 × m2)·ê, m1·m2) for the unit normals m = n/|n|, with both
+  // arguments scaled by |n1| |n2| (atan2 does not mind), saving two roots.
+  const double theta = std::atan2(n1.cross(n2).dot(eh), n1.dot(n2));
   if (grad) {
     const Vec3 q1 = n1 / n1sq, q2 = n2 / n2sq;
     (*grad)[2] = -le * q1;
