@@ -186,25 +186,22 @@ void SelfCollision::build(const std::vector<Vec3>& x, const std::vector<Vec3>& x
                 const double reach_bound = (sp.motion - move_p).norm() + sp.motion_spread;
                 const double keep = sp.radius + thickness + reach_bound + 2.0 * pad;
                 if ((xp - sp.centre).squaredNorm() > keep * keep) continue;
-                // Nor the triangles round the vertex's neighbours: to reach
-                // one, the cloth would fold flat over a single edge, which
-                // bending does not allow. At rest such a triangle lies
-                // beside the vertex in the cloth's own surface, where the
-                // side of its plane the vertex is on means nothing, and a
-                // pair with the wrong side would push the cloth through
-                // itself at the first bend.
-                if (neighbours(p, tri[0]) || neighbours(p, tri[1]) || neighbours(p, tri[2])) continue;
-                found.push_back(t);
+                // A triangle round one of the vertex's neighbours is marked
+                // (negative): the narrow phase keeps it only once the cloth
+                // has folded the vertex over it.
+                found.push_back(neighbours(p, tri[0]) || neighbours(p, tri[1]) || neighbours(p, tri[2]) ? ~t : t);
               }
             });
             // In triangle order, whatever the order the cells were visited
             // in; once each (a triangle whose own cells share a bucket is
             // listed in that bucket twice).
-            std::sort(found.begin(), found.end());
+            std::sort(found.begin(), found.end(), [](int l, int r) { return (l < 0 ? ~l : l) < (r < 0 ? ~r : r); });
             found.erase(std::unique(found.begin(), found.end()), found.end());
             const size_t first = out.size();
             gaps.clear();
-            for (int t : found) {
+            for (int marked : found) {
+              const bool round_neighbour = marked < 0;
+              const int t = round_neighbour ? ~marked : marked;
               const auto& tri = triangles[static_cast<size_t>(t)];
               const Vec3& a = x[static_cast<size_t>(tri[0])];
               const Vec3& b = x[static_cast<size_t>(tri[1])];
@@ -220,7 +217,17 @@ void SelfCollision::build(const std::vector<Vec3>& x, const std::vector<Vec3>& x
               const double gap = (xp - (bary[0] * a + bary[1] * b + bary[2] * c3)).norm();
               if (gap > thickness + reach + 2.0 * pad) continue;
               const Vec3 n = (b - a).cross(c3 - a);
-              out.push_back({p, t, (xp - a).dot(n) >= 0.0 ? 1.0 : -1.0});
+              const double plane = (xp - a).dot(n);
+              // A triangle round one of the vertex's neighbours lies beside
+              // it in the cloth's own surface until the cloth folds the
+              // vertex over it: beside it and within the thickness of its
+              // plane, the side the vertex is on means nothing, and a pair
+              // listed with the wrong side would push the cloth through
+              // itself at the first bend. It is listed once the vertex is
+              // over the face or clear of its plane.
+              if (round_neighbour && bary.minCoeff() <= 1e-9 && plane * plane < thickness * thickness * n.squaredNorm())
+                continue;
+              out.push_back({p, t, plane >= 0.0 ? 1.0 : -1.0});
               gaps.push_back(gap);
             }
             if (out.size() - first > kMaxPairsPerVertex) {
