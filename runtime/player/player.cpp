@@ -402,7 +402,8 @@ bool Play(const sched::Schedule& schedule, const Collider& body, PatternSource& 
                                       tr.verb, lt.lag, yield_strain * 100)});
   }
 
-  // Gather the result per garment.
+  // Gather the result per garment, with the strain settled within its limit.
+  solver.settle_strain();
   const auto& final_pos = solver.positions();
   for (size_t gi = 0; gi < schedule.garments.size(); ++gi) {
     const auto& g = schedule.garments[gi];

@@ -43,6 +43,13 @@ constexpr double kMaxBoost = 2.0;
 constexpr int kGrainStretch = 1024;
 constexpr int kGrainBending = 1024;
 constexpr int kGrainStrainLimit = 8192;
+// Passes of the clamp in settle_strain(), per strain_limit_iterations: a
+// column of cloth hanging from the friction of the layers round it (a
+// wrap's first turn) is stretched again by contact along its whole length
+// every substep, and a Gauss–Seidel pass shortens it only a few edges deep
+// (wrap_around at draft quality ended at 4.18 % of a 4 % limit with the last
+// substep's 16 passes; 32 more after contact gave 3.98 %).
+constexpr int kSettlePasses = 8;
 // Inverse-mass scale, in the self-contact pass, of a vertex touching a collider.
 constexpr double kSupportedMassScale = 0.01;
 
@@ -148,6 +155,13 @@ struct ClothSolver::Impl {
   double self_thickness() const { return std::max(mat.thickness, opt.self_thickness_fraction * mean_edge); }
   int choose_substeps(double dt);
   void substep(double h, double frac_end, bool last);
+  // Gauss–Seidel passes of the strain clamp (edges longer than `limit` ×
+  // rest are shortened), stopping early when a pass clamps none.
+  void clamp_strain(double limit, int iterations, bool track_worst);
+  // Pushes vertices out of the colliders and above the ground, with friction
+  // against the motion since x_prev; flags the supported ones in contact_inv_mass.
+  void body_contact();
+  void settle_strain();
   // Projects constraints colour by colour: run(ids, count) gets runs of
   // constraint indices, the runs of one colour in parallel. A colour with
   // fewer than `grain` constraints is one run: below that, waking the other
@@ -353,6 +367,89 @@ int ClothSolver::Impl::choose_substeps(double dt) {
                                      static_cast<double>(std::max(opt.min_substeps, opt.max_substeps))));
 }
 
+void ClothSolver::Impl::clamp_strain(double limit, int iterations, bool track_worst) {
+  for (int it = 0; it < iterations; ++it) {
+    std::atomic<int> clamped{0};
+    for_colour_runs(edge_colours, kGrainStrainLimit, [&](const int* ids, int count) {
+      // Counted per run: an atomic per clamped edge would bounce its cache
+      // line between the cores.
+      int run_clamped = 0;
+      double run_worst = 0.0;
+      for (int k = 0; k < count; ++k) {
+        const int e = ids[k];
+        const auto& ed = edges[static_cast<size_t>(e)];
+        Vec3& xa = x[static_cast<size_t>(ed[0])];
+        Vec3& xb = x[static_cast<size_t>(ed[1])];
+        const double max_len = edge_rest[static_cast<size_t>(e)] * limit;
+        // Most edges are within the limit: compare squared lengths first.
+        if ((xa - xb).squaredNorm() <= max_len * max_len) continue;
+        const double wa = inv_mass[static_cast<size_t>(ed[0])], wb = inv_mass[static_cast<size_t>(ed[1])];
+        if (wa + wb <= 0.0) continue;
+        Vec3 n;
+        const double c = edge_length_value(xa, xb, max_len, &n);
+        if (c <= 0.0) continue;
+        ++run_clamped;
+        if (track_worst && it == 0) run_worst = std::max(run_worst, (c + max_len) / edge_rest[static_cast<size_t>(e)] - 1.0);
+        const double sc = c / (wa + wb);
+        xa -= (wa * sc) * n;
+        xb += (wb * sc) * n;
+      }
+      if (run_clamped > 0) clamped.fetch_add(run_clamped, std::memory_order_relaxed);
+      if (run_worst > 0.0) atomic_max(worst_strain, run_worst);
+    });
+    // Stop once a pass found nothing to clamp (the count does not depend on
+    // the thread count, so neither does the number of passes).
+    if (clamped.load() == 0) break;
+  }
+}
+
+void ClothSolver::Impl::body_contact() {
+  const int nv = static_cast<int>(x.size());
+  const double th = mat.thickness, mu = mat.friction;
+  const bool ground = opt.ground && std::isfinite(opt.ground_height);
+  const double ground_y = opt.ground_height + th;
+  if (colliders.empty() && !ground) {
+    contact_inv_mass = inv_mass;
+  } else {
+    pool.parallel_for(nv, [&](int b, int e) {
+      for (int i = b; i < e; ++i) {
+        contact_inv_mass[static_cast<size_t>(i)] = inv_mass[static_cast<size_t>(i)];
+        if (inv_mass[static_cast<size_t>(i)] <= 0.0) continue;
+        Vec3& p = x[static_cast<size_t>(i)];
+        for (const Collider* col : colliders) {
+          Vec3 n;
+          const double d = col->distance(p, &n);
+          if (d >= th) continue;
+          contact_inv_mass[static_cast<size_t>(i)] = kSupportedMassScale * inv_mass[static_cast<size_t>(i)];
+          const double pen = th - d;
+          p += pen * n;
+          const Vec3 motion = p - x_prev[static_cast<size_t>(i)];
+          p += friction_correction(motion - motion.dot(n) * n, pen, mu);
+        }
+        if (ground && p.y() < ground_y) {
+          contact_inv_mass[static_cast<size_t>(i)] = kSupportedMassScale * inv_mass[static_cast<size_t>(i)];
+          const double pen = ground_y - p.y();
+          p.y() = ground_y;
+          Vec3 motion = p - x_prev[static_cast<size_t>(i)];
+          motion.y() = 0.0;
+          p += friction_correction(motion, pen, mu);
+        }
+      }
+    });
+  }
+}
+
+void ClothSolver::Impl::settle_strain() {
+  // No motion to take friction against: the corrections are tiny and the
+  // velocities are left as the last substep made them.
+  x_prev = x;
+  clamp_strain(1.0 + 0.99 * std::max(0.0, mat.strain_limit), opt.strain_limit_iterations * kSettlePasses, false);
+  body_contact();
+  if (opt.self_collision)
+    self.project(x, x_prev, contact_inv_mass, mesh.triangles, self_thickness(), mat.friction,
+                 self_thickness() + 4.0 * substep_displacement(), pool);
+}
+
 void ClothSolver::Impl::substep(double h, double frac_end, bool last) {
   const int nv = static_cast<int>(x.size());
   const double air = std::max(0.0, 1.0 - mat.damping * h);
@@ -534,75 +631,11 @@ void ClothSolver::Impl::substep(double h, double frac_end, bool last) {
   // projected after it, may stretch an edge by a hair again.
   const double limit = 1.0 + (last ? 0.99 : 1.0) * std::max(0.0, mat.strain_limit);
   const int clamp_iterations = opt.strain_limit_iterations * (last ? 4 : 1);
-  for (int it = 0; it < clamp_iterations; ++it) {
-    std::atomic<int> clamped{0};
-    for_colour_runs(edge_colours, kGrainStrainLimit, [&](const int* ids, int count) {
-      // Counted per run: an atomic per clamped edge would bounce its cache
-      // line between the cores.
-      int run_clamped = 0;
-      double run_worst = 0.0;
-      for (int k = 0; k < count; ++k) {
-        const int e = ids[k];
-        const auto& ed = edges[static_cast<size_t>(e)];
-        Vec3& xa = x[static_cast<size_t>(ed[0])];
-        Vec3& xb = x[static_cast<size_t>(ed[1])];
-        const double max_len = edge_rest[static_cast<size_t>(e)] * limit;
-        // Most edges are within the limit: compare squared lengths first.
-        if ((xa - xb).squaredNorm() <= max_len * max_len) continue;
-        const double wa = inv_mass[static_cast<size_t>(ed[0])], wb = inv_mass[static_cast<size_t>(ed[1])];
-        if (wa + wb <= 0.0) continue;
-        Vec3 n;
-        const double c = edge_length_value(xa, xb, max_len, &n);
-        if (c <= 0.0) continue;
-        ++run_clamped;
-        if (it == 0) run_worst = std::max(run_worst, (c + max_len) / edge_rest[static_cast<size_t>(e)] - 1.0);
-        const double sc = c / (wa + wb);
-        xa -= (wa * sc) * n;
-        xb += (wb * sc) * n;
-      }
-      if (run_clamped > 0) clamped.fetch_add(run_clamped, std::memory_order_relaxed);
-      if (run_worst > 0.0) atomic_max(worst_strain, run_worst);
-    });
-    // Stop once a pass found nothing to clamp (the count does not depend on
-    // the thread count, so neither does the number of passes).
-    if (clamped.load() == 0) break;
-  }
+  clamp_strain(limit, clamp_iterations, true);
 
   clock.lap(&sec.strain_limit);
 
-  // Body and ground contact with Coulomb friction.
-  const double th = mat.thickness, mu = mat.friction;
-  const bool ground = opt.ground && std::isfinite(opt.ground_height);
-  const double ground_y = opt.ground_height + th;
-  if (colliders.empty() && !ground) {
-    contact_inv_mass = inv_mass;
-  } else {
-    pool.parallel_for(nv, [&](int b, int e) {
-      for (int i = b; i < e; ++i) {
-        contact_inv_mass[static_cast<size_t>(i)] = inv_mass[static_cast<size_t>(i)];
-        if (inv_mass[static_cast<size_t>(i)] <= 0.0) continue;
-        Vec3& p = x[static_cast<size_t>(i)];
-        for (const Collider* col : colliders) {
-          Vec3 n;
-          const double d = col->distance(p, &n);
-          if (d >= th) continue;
-          contact_inv_mass[static_cast<size_t>(i)] = kSupportedMassScale * inv_mass[static_cast<size_t>(i)];
-          const double pen = th - d;
-          p += pen * n;
-          const Vec3 motion = p - x_prev[static_cast<size_t>(i)];
-          p += friction_correction(motion - motion.dot(n) * n, pen, mu);
-        }
-        if (ground && p.y() < ground_y) {
-          contact_inv_mass[static_cast<size_t>(i)] = kSupportedMassScale * inv_mass[static_cast<size_t>(i)];
-          const double pen = ground_y - p.y();
-          p.y() = ground_y;
-          Vec3 motion = p - x_prev[static_cast<size_t>(i)];
-          motion.y() = 0.0;
-          p += friction_correction(motion, pen, mu);
-        }
-      }
-    });
-  }
+  body_contact();
 
   clock.lap(&sec.contact);
 
@@ -755,6 +788,8 @@ void ClothSolver::step(double dt) {
   s.stats.self_contact_pairs = static_cast<int>(s.self.contacts().size());
   s.stats.max_strain_before_limit = worst;
 }
+
+void ClothSolver::settle_strain() { impl_->settle_strain(); }
 
 const std::vector<Eigen::Vector3d>& ClothSolver::positions() const { return impl_->x; }
 const std::vector<Eigen::Vector3d>& ClothSolver::velocities() const { return impl_->v; }

@@ -100,6 +100,12 @@ class ClothSolver {
   // Advances by dt seconds, with an adaptive number of substeps.
   void step(double dt);
 
+  // Before the cloth is read out at the end of a run: clamps the strain
+  // until no edge is over 99% of its limit (or 32 passes), then projects
+  // body contact and self-contact once more. Contact stretches a hanging
+  // cloth a little every substep, more than one substep's clamp takes out.
+  void settle_strain();
+
   const std::vector<Eigen::Vector3d>& positions() const;
   const std::vector<Eigen::Vector3d>& velocities() const;
   const std::vector<std::array<int, 3>>& triangles() const;

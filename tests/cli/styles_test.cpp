@@ -1,5 +1,6 @@
 // The standard library's styles, each draped for real on the default body at
-// a coarse resolution (fast enough for CI): it completes, its own `expect`
+// draft quality, at a coarse resolution (fast enough for CI) and, where that
+// is fast enough too, at the style's own: it completes, its own `expect`
 // lines pass, no cloth triangles cross, no cloth vertex is deeper than the
 // thickness in the body, and no edge is stretched past the material's limit.
 //
@@ -19,15 +20,22 @@ namespace {
 
 namespace fs = std::filesystem;
 
-class StyleDrapes : public ::testing::TestWithParam<std::string> {};
+struct StyleRun {
+  std::string style;
+  std::string resolution;  // empty: the style's own
+};
+
+class StyleDrapes : public ::testing::TestWithParam<StyleRun> {};
 
 TEST_P(StyleDrapes, OnTheDefaultBodyWithItsExpectationsAndNoCrossingPenetrationOrOverstretch) {
-  const std::string style = GetParam();
-  const fs::path dir = fs::temp_directory_path() / ("drape_style_test_" + style);
+  const std::string style = GetParam().style;
+  const std::string resolution = GetParam().resolution;
+  const fs::path dir = fs::temp_directory_path() / ("drape_style_test_" + style + "_" + resolution);
   fs::remove_all(dir);
   fs::create_directories(dir);
   const fs::path report = dir / "report.json";
-  const auto run = drape::testing::drape("run " + style + " -q --quality draft --set resolution=5cm -o " +
+  const std::string set = resolution.empty() ? "" : " --set resolution=" + resolution;
+  const auto run = drape::testing::drape("run " + style + " -q --quality draft" + set + " -o " +
                                          (dir / (style + ".glb")).string() + " --report " + report.string());
   EXPECT_EQ(run.code, 0) << run.out;
   std::ifstream in(report);
@@ -47,7 +55,13 @@ TEST_P(StyleDrapes, OnTheDefaultBodyWithItsExpectationsAndNoCrossingPenetrationO
   fs::remove_all(dir);
 }
 
-INSTANTIATE_TEST_SUITE_P(Stdlib, StyleDrapes, ::testing::Values("wrap_around"),
-                         [](const ::testing::TestParamInfo<std::string>& i) { return i.param; });
+// wrap_around at its own 2 cm takes about 10 s here: the strain at the end
+// of a run is settled within the limit (ClothSolver::settle_strain), which
+// at draft quality's few substeps it was not (4.18 % of 4 %).
+INSTANTIATE_TEST_SUITE_P(Stdlib, StyleDrapes,
+                         ::testing::Values(StyleRun{"wrap_around", "5cm"}, StyleRun{"wrap_around", ""}),
+                         [](const ::testing::TestParamInfo<StyleRun>& i) {
+                           return i.param.style + "_" + (i.param.resolution.empty() ? std::string("own") : i.param.resolution);
+                         });
 
 }  // namespace
