@@ -710,11 +710,14 @@ void ClothSolver::step(double dt) {
   s.worst_strain.store(0.0);
   const int nv = static_cast<int>(s.x.size());
 
-  // Self-collision candidates for this step: each vertex's box spans where it
-  // is and where it would be at the end of the step in free flight, padded by
-  // what one substep may add. The boxes are taken in a frame that falls with
-  // the cloth's mean velocity: a sheet falling as a whole then has boxes
-  // the size of its relative motion, not of its fall.
+  // Self-collision candidates: each vertex's box spans where it is and where
+  // it would be at the end of the step if it kept the acceleration it had
+  // over the last step, padded by what one substep may add. The boxes are
+  // taken in a frame moving with the cloth's mean velocity and acceleration
+  // at the search: a sheet falling as a whole has boxes the size of its
+  // relative motion, not of its fall, and a resting cloth's frame stands
+  // still, so its search holds over many steps. A search is made again only
+  // when a vertex has left its box.
   auto frame_shift = [&](double since_search) {
     return Vec3(s.frame_velocity * since_search + 0.5 * since_search * since_search * s.frame_accel);
   };

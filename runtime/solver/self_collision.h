@@ -1,6 +1,6 @@
 // Cloth self-collision: vertex–triangle proximity with a thickness and a
-// remembered side. Candidate pairs are found once per step (and again only
-// if a vertex leaves the box it was given) with a spatial hash of the
+// remembered side. Candidate pairs are found when the solver asks (when a
+// vertex has left the box the last search gave it) with a spatial hash of the
 // triangles' swept boxes, and coloured so that pairs of one colour share no
 // vertex; each substep then projects the pairs Gauss–Seidel style, colour
 // by colour (parallel within a colour), so the result does not depend on
@@ -29,8 +29,9 @@ struct VertexTriangleContact {
 
 class SelfCollision {
  public:
-  // Finds the pairs (vertex p, triangle t not incident to p or to one of
-  // p's neighbours along an edge) whose boxes can
+  // Finds the pairs (vertex p, triangle t not incident to p; a triangle
+  // round one of p's neighbours only once p is over its face or clear of
+  // its plane) whose boxes can
   // come within `thickness` while every vertex moves from x to x_end inside
   // its box grown by `pad`. Positions may be given in a moving frame (x_end
   // less the cloth's common motion): distances are the same in it, and the
