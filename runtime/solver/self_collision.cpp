@@ -17,7 +17,7 @@ inline std::uint32_t cell_hash(int ix, int iy, int iz) {
   return (ux * 73856093u) ^ (uy * 19349663u) ^ (uz * 83492791u);
 }
 
-// Cells a single box may cover (a 16 x 16 x 16 block), and the candidate
+// Boxes of the mean size a single box may cover (a 16 x 16 x 16 block), and the candidate
 // triangles kept per vertex (the nearest): both bound the search's cost
 // when the cloth is crumpled into a pile or something has gone wrong.
 constexpr double kMaxCellsPerBox = 4096.0;
@@ -114,21 +114,25 @@ void SelfCollision::build(const std::vector<Vec3>& x, const std::vector<Vec3>& x
   // Cells at least the size of a triangle: when most of the cloth rests, the
   // mean swept box is tiny, and the few boxes that move fast (a thrown end)
   // would otherwise cover thousands of cells each.
-  const double cell = std::max({extent_sum / nt, size_sum / nt, 1e-6});
+  // Twice that: a query then visits one or two cells per axis, and the
+  // cost of visiting a cell (its hash, its bucket) outweighs that of the
+  // few more boxes a larger cell lists (the 128² bench: 1.8 s of search
+  // with cells twice the mean box, 2.3 s with cells of the mean box).
+  const double box_size = std::max({extent_sum / nt, size_sum / nt, 1e-6});
+  const double cell = 2.0 * box_size;
   const double inv_cell = 1.0 / cell;
   size_t table = 1;
   while (table < static_cast<size_t>(2 * nt)) table <<= 1;
   const std::uint32_t mask = static_cast<std::uint32_t>(table - 1);
-  bucket_offsets_.assign(table + 1, 0);
-  // Visits the buckets of the cells a box overlaps. A box that is not
-  // finite visits none; one spanning more cells than the table has buckets
-  // (a runaway vertex) visits every bucket once, so memory stays bounded.
+  bucket_offsets_.resize(table + 1);
+  // Visits the buckets of the cells a box overlaps; a box that is not
+  // finite visits none.
   auto for_cells = [&](const Box& bx, double grow, auto&& fn) {
     if (!bx.lo.allFinite() || !bx.hi.allFinite()) return;
     // A box spanning more cells than a few triangles' worth belongs to a
     // runaway vertex (or a torn cloth): it takes no part in self-contact
     // this step, so one bad vertex cannot make the search quadratic.
-    const double span = ((bx.hi - bx.lo).array() * inv_cell + 2.0).prod();
+    const double span = ((bx.hi - bx.lo).array() / box_size + 2.0).prod();
     if (span > kMaxCellsPerBox) return;
     const int x0 = cell_of(bx.lo.x() - grow, inv_cell), x1 = cell_of(bx.hi.x() + grow, inv_cell);
     const int y0 = cell_of(bx.lo.y() - grow, inv_cell), y1 = cell_of(bx.hi.y() + grow, inv_cell);
@@ -137,16 +141,39 @@ void SelfCollision::build(const std::vector<Vec3>& x, const std::vector<Vec3>& x
       for (int iy = y0; iy <= y1; ++iy)
         for (int iz = z0; iz <= z1; ++iz) fn(cell_hash(ix, iy, iz) & mask, ix, iy, iz);
   };
-  for (int t = 0; t < nt; ++t)
-    for_cells(triangle_box_[static_cast<size_t>(t)], 0.0, [&](std::uint32_t h, int, int, int) { ++bucket_offsets_[h + 1]; });
-  for (size_t h = 0; h < table; ++h) bucket_offsets_[h + 1] += bucket_offsets_[h];
-  bucket_entries_.resize(static_cast<size_t>(bucket_offsets_[table]));
-  {
-    std::vector<int> cursor(bucket_offsets_.begin(), bucket_offsets_.end() - 1);
-    for (int t = 0; t < nt; ++t)
-      for_cells(triangle_box_[static_cast<size_t>(t)], 0.0,
-                [&](std::uint32_t h, int, int, int) { bucket_entries_[static_cast<size_t>(cursor[h]++)] = t; });
+  // Each thread counts, then lists, the triangles of its own contiguous
+  // range; a bucket holds the first range's triangles, then the second's,
+  // so its list is in triangle order whatever the thread count.
+  const int hash_chunks = pool.chunks_for(nt);
+  chunk_cursors_.resize(static_cast<size_t>(hash_chunks));
+  pool.parallel_chunks(nt, [&](int c, int tb, int te) {
+    auto& count = chunk_cursors_[static_cast<size_t>(c)];
+    count.assign(table, 0);
+    for (int t = tb; t < te; ++t)
+      for_cells(triangle_box_[static_cast<size_t>(t)], 0.0, [&](std::uint32_t h, int, int, int) { ++count[h]; });
+  });
+  int listed = 0;
+  for (size_t h = 0; h < table; ++h) {
+    bucket_offsets_[h] = listed;
+    for (auto& cursor : chunk_cursors_) {
+      const int count = cursor[h];
+      cursor[h] = listed;
+      listed += count;
+    }
   }
+  bucket_offsets_[table] = listed;
+  bucket_entries_.resize(static_cast<size_t>(listed));
+  pool.parallel_chunks(nt, [&](int c, int tb_, int te) {
+    auto& cursor = chunk_cursors_[static_cast<size_t>(c)];
+    for (int t = tb_; t < te; ++t) {
+      const Box& tb = triangle_box_[static_cast<size_t>(t)];
+      const BucketEntry entry{{tb.lo.x(), tb.lo.y(), tb.lo.z()},
+                              {tb.hi.x(), tb.hi.y(), tb.hi.z()},
+                              {cell_of(tb.lo.x(), inv_cell), cell_of(tb.lo.y(), inv_cell), cell_of(tb.lo.z(), inv_cell)},
+                              t};
+      for_cells(tb, 0.0, [&](std::uint32_t h, int, int, int) { bucket_entries_[static_cast<size_t>(cursor[h]++)] = entry; });
+    }
+  });
 
   // Query every vertex box (grown by the thickness) against the hash.
   const int chunks = pool.chunks_for(nv);
@@ -157,7 +184,7 @@ void SelfCollision::build(const std::vector<Vec3>& x, const std::vector<Vec3>& x
         {
           auto& out = per_thread_[static_cast<size_t>(c)];
           out.clear();
-          std::vector<int> found;
+          std::vector<int> found, overlapping(256);
           std::vector<double> gaps;
           for (int p = vb; p < ve; ++p) {
             const Box& pb = vertex_box_[static_cast<size_t>(p)];
@@ -165,17 +192,34 @@ void SelfCollision::build(const std::vector<Vec3>& x, const std::vector<Vec3>& x
             const Vec3& xp = x[static_cast<size_t>(p)];
             const Vec3 move_p = x_end[static_cast<size_t>(p)] - xp;
             found.clear();
+            // The boxes that overlap the query's, each taken once: in the
+            // cell holding the low corner of the overlap. The cell of a
+            // maximum is the maximum of the cells, so that corner's cell is
+            // known from the two boxes' own. Tested without branches (which
+            // the pattern of hits makes unpredictable), gathering hits into
+            // `overlapping`.
+            const int q_cell[3] = {cell_of(qb.lo.x(), inv_cell), cell_of(qb.lo.y(), inv_cell),
+                                   cell_of(qb.lo.z(), inv_cell)};
+            const double q_lo[3] = {qb.lo.x(), qb.lo.y(), qb.lo.z()};
+            const double q_hi[3] = {qb.hi.x(), qb.hi.y(), qb.hi.z()};
+            size_t hits = 0;
             for_cells(qb, 0.0, [&](std::uint32_t h, int ix, int iy, int iz) {
-              for (int k = bucket_offsets_[h]; k < bucket_offsets_[h + 1]; ++k) {
-                const int t = bucket_entries_[static_cast<size_t>(k)];
-                const Box& tb = triangle_box_[static_cast<size_t>(t)];
-                if ((qb.lo.array() > tb.hi.array()).any() || (qb.hi.array() < tb.lo.array()).any()) continue;
-                // A pair of boxes shares several cells: it is taken in the
-                // one holding the low corner of their overlap, once.
-                const Vec3 low = qb.lo.cwiseMax(tb.lo);
-                if (cell_of(low.x(), inv_cell) != ix || cell_of(low.y(), inv_cell) != iy ||
-                    cell_of(low.z(), inv_cell) != iz)
-                  continue;
+              const int kb = bucket_offsets_[h], ke = bucket_offsets_[h + 1];
+              if (overlapping.size() < hits + static_cast<size_t>(ke - kb)) overlapping.resize(2 * (hits + static_cast<size_t>(ke - kb)));
+              for (int k = kb; k < ke; ++k) {
+                const BucketEntry& en = bucket_entries_[static_cast<size_t>(k)];
+                const bool hit = (q_lo[0] <= en.hi[0]) & (q_lo[1] <= en.hi[1]) & (q_lo[2] <= en.hi[2]) &
+                                 (q_hi[0] >= en.lo[0]) & (q_hi[1] >= en.lo[1]) & (q_hi[2] >= en.lo[2]) &
+                                 (std::max(q_cell[0], en.low_cell[0]) == ix) &
+                                 (std::max(q_cell[1], en.low_cell[1]) == iy) &
+                                 (std::max(q_cell[2], en.low_cell[2]) == iz);
+                overlapping[hits] = en.triangle;
+                hits += hit;
+              }
+            });
+            for (size_t k = 0; k < hits; ++k) {
+              const int t = overlapping[k];
+              {
                 const auto& tri = triangles[static_cast<size_t>(t)];
                 if (tri[0] == p || tri[1] == p || tri[2] == p) continue;
                 // The narrow phase's test below, bounded cheaply with the
@@ -191,7 +235,7 @@ void SelfCollision::build(const std::vector<Vec3>& x, const std::vector<Vec3>& x
                 // has folded the vertex over it.
                 found.push_back(neighbours(p, tri[0]) || neighbours(p, tri[1]) || neighbours(p, tri[2]) ? ~t : t);
               }
-            });
+            }
             // In triangle order, whatever the order the cells were visited
             // in; once each (a triangle whose own cells share a bucket is
             // listed in that bucket twice).

@@ -69,8 +69,17 @@ class SelfCollision {
   std::vector<std::array<double, 2>> triangle_sizes_;  // swept box extent, triangle extent
   std::vector<VertexTriangleContact> contacts_;
   ColouredOrder colours_;
+  // A triangle listed in a bucket: its box and the cell of the box's low
+  // corner stored beside its index, so a query reads one bucket's entries
+  // in order instead of fetching each triangle's box.
+  struct BucketEntry {
+    double lo[3], hi[3];
+    int low_cell[3];
+    int triangle;
+  };
   std::vector<int> bucket_offsets_;
-  std::vector<int> bucket_entries_;
+  std::vector<BucketEntry> bucket_entries_;
+  std::vector<std::vector<int>> chunk_cursors_;  // per thread: its count, then its next slot, in each bucket
   std::vector<std::vector<VertexTriangleContact>> per_thread_;
   std::vector<int> neighbour_offsets_, neighbours_;  // each vertex's neighbours along an edge (CSR, sorted)
   int builds_ = 0;
