@@ -134,6 +134,17 @@ void trace_worst_edges(const std::vector<Eigen::Vector2d>& rest_uv, const std::v
 
 }  // namespace
 
+double EtaEstimator::update(double wall, double simulated, double duration) {
+  recent_.emplace_back(wall, simulated);
+  while (recent_.size() > 2 && recent_[1].first <= wall - window_) recent_.pop_front();
+  const auto [wall0, simulated0] = recent_.front();
+  const double left = std::max(0.0, duration - simulated);
+  // Too short a span says little yet: the pace of the whole run so far.
+  if (wall - wall0 < 0.5 * window_ || simulated - simulated0 <= 0.0)
+    return simulated > 0.0 ? wall * left / simulated : 0.0;
+  return (wall - wall0) * left / (simulated - simulated0);
+}
+
 bool Play(const sched::Schedule& schedule, const Collider& body, PatternSource& patterns, const PlayOptions& options,
           DrapeResult* result, std::string* error) {
   using Clock = std::chrono::steady_clock;
@@ -246,6 +257,7 @@ bool Play(const sched::Schedule& schedule, const Collider& body, PatternSource& 
   // reported as pulling the cloth too long.
   const double yield_strain = 2 * mat.strain_limit + 0.02;
   auto last_progress = Clock::now();
+  EtaEstimator eta;
   // DRAPE_TRACE=1 prints the solver's state after every frame (for profiling).
   const bool trace = std::getenv("DRAPE_TRACE") != nullptr;
   for (int k = 0; k < frames; ++k) {
@@ -384,7 +396,7 @@ bool Play(const sched::Schedule& schedule, const Collider& body, PatternSource& 
       p.duration = T;
       p.wall = std::chrono::duration<double>(Clock::now() - wall_start).count();
       p.substeps_per_second = p.wall > 0 ? static_cast<double>(solver.stats().substeps) / p.wall : 0;
-      p.eta = t1 > 0 ? p.wall * (T - t1) / t1 : 0;
+      p.eta = eta.update(p.wall, t1, T);
       for (const auto& ph : schedule.phases)
         if (ph.start <= t1 && t1 <= ph.end + 1e-9) p.statement = &ph.source;
       options.progress(p);

@@ -8,6 +8,7 @@
 #pragma once
 #include <array>
 #include <atomic>
+#include <deque>
 #include <functional>
 #include <string>
 #include <vector>
@@ -31,6 +32,21 @@ struct Progress {
   double substeps_per_second = 0;
   double eta = 0;               // s of wall time left (estimate)
   const sched::SourceRef* statement = nullptr;  // the statement being played, if any
+};
+
+// Wall time left, from the pace of the last few seconds rather than of the
+// whole run: a drape's later statements (a tuck under layers, a throw) often
+// play several times slower than the first, and an average over the run
+// would promise seconds while minutes remain.
+class EtaEstimator {
+ public:
+  explicit EtaEstimator(double window_s = 5.0) : window_(window_s) {}
+  // Wall and simulated seconds so far, and the simulated duration.
+  double update(double wall, double simulated, double duration);
+
+ private:
+  double window_;
+  std::deque<std::pair<double, double>> recent_;  // (wall, simulated), oldest first
 };
 
 enum class Quality { Draft, Normal, High };

@@ -367,5 +367,35 @@ TEST(Expectations, ClothHangingOverALandmarkCoversIt) {
   EXPECT_TRUE(evaluate_expectation(e, pos, tris, far_away).passed);
 }
 
+// The ETA follows the pace of the last seconds: a run whose first 6 s of
+// cloth time took 6 s of wall time, and whose next second took 10 s, has
+// about 10 s of wall time per simulated second left, not 2.
+TEST(EtaEstimator, FollowsTheRecentPaceNotTheAverage) {
+  EtaEstimator eta(5.0);
+  double wall = 0, sim = 0, last = 0;
+  for (int k = 0; k < 24; ++k) {  // fast: 1 simulated s per wall s
+    wall += 0.25;
+    sim += 0.25;
+    last = eta.update(wall, sim, 10.0);
+  }
+  EXPECT_NEAR(last, 4.0, 1e-9);  // 4 s of cloth left at 1 s a second
+  for (int k = 0; k < 40; ++k) {  // slow: 0.1 simulated s per wall s
+    wall += 0.25;
+    sim += 0.025;
+    last = eta.update(wall, sim, 10.0);
+  }
+  ASSERT_NEAR(sim, 7.0, 1e-9);
+  EXPECT_NEAR(last, 30.0, 1e-6);  // 3 s of cloth at 10 s each
+  // The whole run's average would have said about 7.
+  EXPECT_GT(last, 4.0 * wall * (10.0 - sim) / sim);
+}
+
+TEST(EtaEstimator, UsesTheWholeRunUntilTheWindowFills) {
+  EtaEstimator eta(5.0);
+  EXPECT_DOUBLE_EQ(eta.update(0.0, 0.0, 10.0), 0.0);
+  EXPECT_NEAR(eta.update(1.0, 2.0, 10.0), 4.0, 1e-12);  // 2 s of cloth a second, 8 s left
+  EXPECT_DOUBLE_EQ(eta.update(2.0, 10.0, 10.0), 0.0);   // done
+}
+
 }  // namespace
 }  // namespace drape::runtime
