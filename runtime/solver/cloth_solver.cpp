@@ -29,14 +29,6 @@ struct Attachment {
 
 // A weight at or above this is a hard pin: the node is moved exactly onto
 // its target and takes no corrections from other constraints.
-// A self-contact pair pushes by at most the thickness and this many substep
-// displacements in one pass; a deeper overlap is taken out over several
-// substeps. Pushes of up to 4 displacements (31 mm on a 2 cm mesh) moved a
-// vertex held by several pairs far enough in one substep to stretch its
-// edges several times over, and the lungi's fold blew up (strain 480 %);
-// at a quarter it finishes, and the pleated dhoti at draft ends with 568
-// crossings instead of 1 044 and 35 % strain instead of 108 %.
-constexpr double kMaxPushSubsteps = 0.25;
 constexpr double kHardWeight = 0.999;
 // A soft attachment of weight w is a spring of stiffness
 // k = m ω² w / (1 − w): at w = ½ the node alone would oscillate at 50 Hz
@@ -455,7 +447,7 @@ void ClothSolver::Impl::settle_strain() {
   body_contact();
   if (opt.self_collision)
     self.project(x, x_prev, contact_inv_mass, mesh.triangles, self_thickness(), mat.friction,
-                 self_thickness() + kMaxPushSubsteps * substep_displacement(), pool);
+                 self_thickness() + 4.0 * substep_displacement(), pool);
 }
 
 void ClothSolver::Impl::substep(double h, double frac_end, bool last) {
@@ -654,7 +646,7 @@ void ClothSolver::Impl::substep(double h, double frac_end, bool last) {
     int active = 0;
     for (int it = 0; it < std::max(1, opt.self_collision_iterations); ++it)
       active = self.project(x, x_prev, contact_inv_mass, tris, self_thickness(), mat.friction,
-                            self_thickness() + kMaxPushSubsteps * substep_displacement(), pool);
+                            self_thickness() + 4.0 * substep_displacement(), pool);
     stats.active_self_contacts = active;
   }
   clock.lap(&sec.self_contact);
