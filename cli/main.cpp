@@ -301,7 +301,8 @@ int main(int argc, char** argv) {
       return kExitInterrupted;
     }
     for (const auto& p : result.problems)
-      std::cerr << fmt::format("{}:{}:{}: warning: {}\n", p.source.file, p.source.line, p.source.column, p.message);
+      std::cerr << fmt::format("{}:{}:{}: {}: {}\n", p.source.file, p.source.line, p.source.column,
+                               p.error ? "error" : "warning", p.message);
     runtime::Scene scene = make_scene(*body, result, s, run_animate);
     if (!runtime::write_glb(scene, glb, &err)) {
       std::cerr << "drape: " << err << "\n";
@@ -362,7 +363,8 @@ int main(int argc, char** argv) {
     if (!png.empty()) std::cout << "wrote " << png << "\n";
     if (!run_report.empty()) std::cout << "wrote " << run_report << "\n";
     if (!run_obj.empty()) std::cout << "wrote " << run_obj << "\n";
-    return passed == static_cast<int>(result.expectations.size()) ? kExitOk : kExitScript;
+    const bool blew_up = result.blew_up_at >= 0;
+    return !blew_up && passed == static_cast<int>(result.expectations.size()) ? kExitOk : kExitScript;
   }
 
   if (*check) {

@@ -145,6 +145,11 @@ double EtaEstimator::update(double wall, double simulated, double duration) {
   return (wall - wall0) * left / (simulated - simulated0);
 }
 
+bool RunawayWatch::update(double worst_strain, double dt) {
+  run_ = worst_strain > strain_ ? run_ + dt : 0.0;
+  return run_ >= seconds_ - 1e-9;
+}
+
 bool Play(const sched::Schedule& schedule, const Collider& body, PatternSource& patterns, const PlayOptions& options,
           DrapeResult* result, std::string* error) {
   using Clock = std::chrono::steady_clock;
@@ -258,6 +263,7 @@ bool Play(const sched::Schedule& schedule, const Collider& body, PatternSource& 
   const double yield_strain = 2 * mat.strain_limit + 0.02;
   auto last_progress = Clock::now();
   EtaEstimator eta;
+  RunawayWatch runaway;
   // DRAPE_TRACE=1 prints the solver's state after every frame (for profiling).
   const bool trace = std::getenv("DRAPE_TRACE") != nullptr;
   for (int k = 0; k < frames; ++k) {
@@ -389,6 +395,20 @@ bool Play(const sched::Schedule& schedule, const Collider& body, PatternSource& 
     }
     record(t1);
     r.simulated_seconds = t1;
+    if (runaway.update(solver.stats().max_strain_before_limit, t1 - t0)) {
+      r.blew_up_at = t1;
+      // Blamed on the statement begun last: the one whose hands were at work.
+      sched::SourceRef at{schedule.source_file, 0, 0, ""};
+      for (const auto& ph : schedule.phases)
+        if (ph.start <= t1 + 1e-9) at = ph.source;
+      r.problems.push_back({0, at,
+                            fmt::format("the cloth blew up at {:.2f} s of cloth time (edges stretched to more than {:.0f} "
+                                        "times their length, step after step), so the run stopped there: give this "
+                                        "statement more time (`over`), or less cloth to push into one place",
+                                        t1, runaway.strain() + 1.0),
+                            true});
+      break;
+    }
     if (options.progress && (Clock::now() - last_progress > std::chrono::milliseconds(250) || k + 1 == frames)) {
       last_progress = Clock::now();
       Progress p;
@@ -475,7 +495,8 @@ nlohmann::json report_json(const DrapeResult& r, const sched::Schedule& s) {
   j["style"] = s.style;
   j["title"] = s.title;
   j["source_file"] = s.source_file;
-  j["completed"] = !r.cancelled;
+  j["completed"] = !r.cancelled && r.blew_up_at < 0;
+  j["blew_up_at_s"] = r.blew_up_at < 0 ? nlohmann::json(nullptr) : nlohmann::json(r.blew_up_at);
   j["wall_seconds"] = r.wall_seconds;
   j["simulated_seconds"] = r.simulated_seconds;
   j["substeps"] = r.substeps;

@@ -49,6 +49,24 @@ class EtaEstimator {
   std::deque<std::pair<double, double>> recent_;  // (wall, simulated), oldest first
 };
 
+// Tells a run that has blown up from one that is merely working hard: some
+// edge stretched to several times its length (before the strain clamp) in
+// every step for a while. A drape that blows up never settles, and each
+// step costs more than the last (the lungi's fold went from 5 s to minutes
+// for 0.3 s of cloth time), so the run stops and says where.
+class RunawayWatch {
+ public:
+  explicit RunawayWatch(double strain = 3.0, double seconds = 0.1) : strain_(strain), seconds_(seconds) {}
+  // The worst edge strain of a step and the step's length (s); true once
+  // every step for `seconds` on end was past `strain`.
+  bool update(double worst_strain, double dt);
+  double strain() const { return strain_; }
+
+ private:
+  double strain_, seconds_;
+  double run_ = 0;  // s on end past the strain
+};
+
 enum class Quality { Draft, Normal, High };
 
 struct PlayOptions {
@@ -71,9 +89,10 @@ struct ExpectationResult {
 
 // A track that did not do what it said (its nodes stayed far from the target).
 struct TrackProblem {
-  int track = 0;
+  int track = 0;  // 0: not one track's (the run blew up)
   sched::SourceRef source;
   std::string message;
+  bool error = false;  // the drape failed (rather than a track falling short)
 };
 
 struct GarmentResult {
@@ -106,6 +125,7 @@ struct DrapeResult {
   std::vector<ExpectationResult> expectations;
   std::vector<TrackProblem> problems;
   double record_fps = 0;
+  double blew_up_at = -1;  // s of cloth time where the run stopped because the cloth blew up; < 0: it did not
 };
 
 // Plays `schedule` on `body` (the collider; must be the body the schedule was
