@@ -145,8 +145,9 @@ double EtaEstimator::update(double wall, double simulated, double duration) {
   return (wall - wall0) * left / (simulated - simulated0);
 }
 
-bool RunawayWatch::update(double worst_strain, double dt) {
-  run_ = worst_strain > strain_ ? run_ + dt : 0.0;
+bool RunawayWatch::update(double worst_strain, double touching_per_vertex, double dt) {
+  const bool runaway = worst_strain > strain_ || (touching_per_vertex > 1.0 && worst_strain > crushed_strain_);
+  run_ = runaway ? run_ + dt : 0.0;
   return run_ >= seconds_ - 1e-9;
 }
 
@@ -395,17 +396,19 @@ bool Play(const sched::Schedule& schedule, const Collider& body, PatternSource& 
     }
     record(t1);
     r.simulated_seconds = t1;
-    if (runaway.update(solver.stats().max_strain_before_limit, t1 - t0)) {
+    const double touching_per_vertex =
+        static_cast<double>(solver.stats().active_self_contacts) / static_cast<double>(std::max<size_t>(1, solver.positions().size()));
+    if (runaway.update(solver.stats().max_strain_before_limit, touching_per_vertex, t1 - t0)) {
       r.blew_up_at = t1;
       // Blamed on the statement begun last: the one whose hands were at work.
       sched::SourceRef at{schedule.source_file, 0, 0, ""};
       for (const auto& ph : schedule.phases)
         if (ph.start <= t1 + 1e-9) at = ph.source;
       r.problems.push_back({0, at,
-                            fmt::format("the cloth blew up at {:.2f} s of cloth time (edges stretched to more than {:.0f} "
+                            fmt::format("the cloth blew up at {:.2f} s of cloth time (its edges stretched to several "
                                         "times their length, step after step), so the run stopped there: give this "
                                         "statement more time (`over`), or less cloth to push into one place",
-                                        t1, runaway.strain() + 1.0),
+                                        t1),
                             true});
       break;
     }

@@ -49,22 +49,28 @@ class EtaEstimator {
   std::deque<std::pair<double, double>> recent_;  // (wall, simulated), oldest first
 };
 
-// Tells a run that has blown up from one that is merely working hard: some
-// edge stretched to several times its length (before the strain clamp) in
-// every step for a while. A drape that blows up never settles, and each
-// step costs more than the last (the lungi's fold went from 5 s to minutes
-// for 0.3 s of cloth time), so the run stops and says where.
+// Tells a run that has blown up from one that is merely working hard, by
+// what every step for a while has looked like: some edge stretched to
+// several times its length (before the strain clamp), or the cloth crushed
+// into itself (more touching self-contact pairs than vertices) with edges
+// at more than twice their length. A drape that blows up never settles, and
+// each step costs more than the last (the lungi's fold went from 5 s to
+// minutes for 0.3 s of cloth time; the Kshatriya dhoti's from 7 s to 81 s
+// for 0.4 s, its edges between 2.8 and 4.6 times their length and 14 touching
+// pairs a vertex), so the run stops and says where.
 class RunawayWatch {
  public:
-  explicit RunawayWatch(double strain = 3.0, double seconds = 0.1) : strain_(strain), seconds_(seconds) {}
-  // The worst edge strain of a step and the step's length (s); true once
-  // every step for `seconds` on end was past `strain`.
-  bool update(double worst_strain, double dt);
+  explicit RunawayWatch(double strain = 3.0, double crushed_strain = 1.5, double seconds = 0.1)
+      : strain_(strain), crushed_strain_(crushed_strain), seconds_(seconds) {}
+  // The worst edge strain of a step, its touching self-contact pairs per
+  // vertex and the step's length (s); true once every step for `seconds` on
+  // end was past `strain`, or crushed and past `crushed_strain`.
+  bool update(double worst_strain, double touching_per_vertex, double dt);
   double strain() const { return strain_; }
 
  private:
-  double strain_, seconds_;
-  double run_ = 0;  // s on end past the strain
+  double strain_, crushed_strain_, seconds_;
+  double run_ = 0;  // s on end of runaway steps
 };
 
 enum class Quality { Draft, Normal, High };

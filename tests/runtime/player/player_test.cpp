@@ -398,18 +398,26 @@ TEST(EtaEstimator, UsesTheWholeRunUntilTheWindowFills) {
 }
 
 // A run is called blown up only when some edge stays stretched past 300 %
-// in every step for 0.1 s on end: a step or two of it (a hard pull that the
-// clamp takes out) is not enough, and a step back under the bar starts the
-// count again.
+// in every step for 0.1 s on end (or past 150 % with the cloth crushed into
+// itself, more touching pairs than vertices): a step or two of it (a hard
+// pull that the clamp takes out) is not enough, and a step back under the
+// bar starts the count again.
 TEST(RunawayWatch, NeedsTheStrainInEveryStepForAWhile) {
-  RunawayWatch watch(3.0, 0.1);
+  RunawayWatch watch(3.0, 1.5, 0.1);
   const double dt = 1.0 / 60.0;
-  for (int k = 0; k < 5; ++k) EXPECT_FALSE(watch.update(3.5, dt)) << k;  // 0.083 s
-  EXPECT_FALSE(watch.update(0.5, dt));                                   // back under: starts again
-  for (int k = 0; k < 5; ++k) EXPECT_FALSE(watch.update(8.0, dt)) << k;
-  EXPECT_TRUE(watch.update(8.0, dt));  // the sixth step on end: 0.1 s
-  RunawayWatch hard_but_sound(3.0, 0.1);
-  for (int k = 0; k < 600; ++k) EXPECT_FALSE(hard_but_sound.update(2.9, dt));  // 10 s just under the bar
+  for (int k = 0; k < 5; ++k) EXPECT_FALSE(watch.update(3.5, 0.1, dt)) << k;  // 0.083 s
+  EXPECT_FALSE(watch.update(0.5, 0.1, dt));                                   // back under: starts again
+  for (int k = 0; k < 5; ++k) EXPECT_FALSE(watch.update(8.0, 0.1, dt)) << k;
+  EXPECT_TRUE(watch.update(8.0, 0.1, dt));  // the sixth step on end: 0.1 s
+  RunawayWatch hard_but_sound(3.0, 1.5, 0.1);
+  for (int k = 0; k < 600; ++k) EXPECT_FALSE(hard_but_sound.update(2.9, 0.5, dt));  // 10 s just under the bar
+  // Crushed: more touching pairs than vertices, and edges past 150 %.
+  RunawayWatch crushed(3.0, 1.5, 0.1);
+  for (int k = 0; k < 5; ++k) EXPECT_FALSE(crushed.update(2.0, 3.0, dt)) << k;
+  EXPECT_TRUE(crushed.update(1.8, 14.0, dt));
+  // A stack pressed together touches a lot but is not stretched.
+  RunawayWatch stack(3.0, 1.5, 0.1);
+  for (int k = 0; k < 600; ++k) EXPECT_FALSE(stack.update(0.2, 4.0, dt));
 }
 
 }  // namespace
