@@ -40,7 +40,7 @@ for f in stdlib/*.drape; do
     124) status="no picture: still running after $limit s"; picture=no; rm -f "docs/gallery/$name.png" ;;
     *) if [ -f "$tmp/$name.png" ]; then mv "$tmp/$name.png" "docs/gallery/$name.png"; status="expectations failed"
          blew=$(sed -n 's/.*"blew_up_at_s": \([0-9.]*\).*/\1/p' "$tmp/$name.json")
-         [ -n "$blew" ] && status="the cloth blew up at $blew s of cloth time and the run stopped there"
+         [ -n "$blew" ] && status="the cloth blew up at $(printf "%.1f" "$blew") s of cloth time and the run stopped there"
        else status="failed (exit $rc), no picture"; picture=no; rm -f "docs/gallery/$name.png"; fi ;;
   esac
   title=$(sed -n 's/^style [a-z_]* "\(.*\)"$/\1/p' "$f")
