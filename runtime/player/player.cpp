@@ -396,8 +396,8 @@ bool Play(const sched::Schedule& schedule, const Collider& body, PatternSource& 
     }
     record(t1);
     r.simulated_seconds = t1;
-    const double touching_per_vertex =
-        static_cast<double>(solver.stats().active_self_contacts) / static_cast<double>(std::max<size_t>(1, solver.positions().size()));
+    const double touching_per_vertex = static_cast<double>(solver.stats().active_self_contacts) /
+                                       static_cast<double>(std::max<size_t>(1, solver.positions().size()));
     if (runaway.update(solver.stats().max_strain_before_limit, touching_per_vertex, t1 - t0)) {
       r.blew_up_at = t1;
       // Blamed on the statement begun last: the one whose hands were at work.
@@ -499,7 +499,8 @@ nlohmann::json report_json(const DrapeResult& r, const sched::Schedule& s) {
   j["title"] = s.title;
   j["source_file"] = s.source_file;
   j["completed"] = !r.cancelled && r.blew_up_at < 0;
-  j["blew_up_at_s"] = r.blew_up_at < 0 ? nlohmann::json(nullptr) : nlohmann::json(r.blew_up_at);
+  // To the microsecond: a frame's time is a sum of frame lengths (7.050000000000001).
+  j["blew_up_at_s"] = r.blew_up_at < 0 ? nlohmann::json(nullptr) : nlohmann::json(std::round(r.blew_up_at * 1e6) / 1e6);
   j["wall_seconds"] = r.wall_seconds;
   j["simulated_seconds"] = r.simulated_seconds;
   j["substeps"] = r.substeps;
