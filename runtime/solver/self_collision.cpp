@@ -17,8 +17,8 @@ inline std::uint32_t cell_hash(int ix, int iy, int iz) {
   return (ux * 73856093u) ^ (uy * 19349663u) ^ (uz * 83492791u);
 }
 
-// Boxes of the mean size a single box may cover (a 16 x 16 x 16 block), and the candidate
-// triangles kept per vertex (the nearest): both bound the search's cost
+// Boxes of the mean size a single box may span (a 16 x 16 x 16 block), and
+// the candidate triangles kept per vertex (the nearest): both bound the search's cost
 // when the cloth is crumpled into a pile or something has gone wrong.
 constexpr double kMaxCellsPerBox = 4096.0;
 constexpr size_t kMaxPairsPerVertex = 48;
@@ -146,10 +146,10 @@ void SelfCollision::build(const std::vector<Vec3>& x, const std::vector<Vec3>& x
   // so its list is in triangle order whatever the thread count.
   const int hash_chunks = pool.chunks_for(nt);
   chunk_cursors_.resize(static_cast<size_t>(hash_chunks));
-  pool.parallel_chunks(nt, [&](int c, int tb, int te) {
+  pool.parallel_chunks(nt, [&](int c, int first, int last) {
     auto& count = chunk_cursors_[static_cast<size_t>(c)];
     count.assign(table, 0);
-    for (int t = tb; t < te; ++t)
+    for (int t = first; t < last; ++t)
       for_cells(triangle_box_[static_cast<size_t>(t)], 0.0, [&](std::uint32_t h, int, int, int) { ++count[h]; });
   });
   int listed = 0;
@@ -163,9 +163,9 @@ void SelfCollision::build(const std::vector<Vec3>& x, const std::vector<Vec3>& x
   }
   bucket_offsets_[table] = listed;
   bucket_entries_.resize(static_cast<size_t>(listed));
-  pool.parallel_chunks(nt, [&](int c, int tb_, int te) {
+  pool.parallel_chunks(nt, [&](int c, int first, int last) {
     auto& cursor = chunk_cursors_[static_cast<size_t>(c)];
-    for (int t = tb_; t < te; ++t) {
+    for (int t = first; t < last; ++t) {
       const Box& tb = triangle_box_[static_cast<size_t>(t)];
       const BucketEntry entry{{tb.lo.x(), tb.lo.y(), tb.lo.z()},
                               {tb.hi.x(), tb.hi.y(), tb.hi.z()},
@@ -205,7 +205,8 @@ void SelfCollision::build(const std::vector<Vec3>& x, const std::vector<Vec3>& x
             size_t hits = 0;
             for_cells(qb, 0.0, [&](std::uint32_t h, int ix, int iy, int iz) {
               const int kb = bucket_offsets_[h], ke = bucket_offsets_[h + 1];
-              if (overlapping.size() < hits + static_cast<size_t>(ke - kb)) overlapping.resize(2 * (hits + static_cast<size_t>(ke - kb)));
+              const size_t room = hits + static_cast<size_t>(ke - kb);
+              if (overlapping.size() < room) overlapping.resize(2 * room);
               for (int k = kb; k < ke; ++k) {
                 const BucketEntry& en = bucket_entries_[static_cast<size_t>(k)];
                 const bool hit = (q_lo[0] <= en.hi[0]) & (q_lo[1] <= en.hi[1]) & (q_lo[2] <= en.hi[2]) &
@@ -219,22 +220,20 @@ void SelfCollision::build(const std::vector<Vec3>& x, const std::vector<Vec3>& x
             });
             for (size_t k = 0; k < hits; ++k) {
               const int t = overlapping[k];
-              {
-                const auto& tri = triangles[static_cast<size_t>(t)];
-                if (tri[0] == p || tri[1] == p || tri[2] == p) continue;
-                // The narrow phase's test below, bounded cheaply with the
-                // triangle's bounding sphere and its vertices' motion about
-                // their mean: on a smooth sheet this drops the triangles
-                // round the vertex, its neighbours in the cloth.
-                const Sphere& sp = triangle_sphere_[static_cast<size_t>(t)];
-                const double reach_bound = (sp.motion - move_p).norm() + sp.motion_spread;
-                const double keep = sp.radius + thickness + reach_bound + 2.0 * pad;
-                if ((xp - sp.centre).squaredNorm() > keep * keep) continue;
-                // A triangle round one of the vertex's neighbours is marked
-                // (negative): the narrow phase keeps it only once the cloth
-                // has folded the vertex over it.
-                found.push_back(neighbours(p, tri[0]) || neighbours(p, tri[1]) || neighbours(p, tri[2]) ? ~t : t);
-              }
+              const auto& tri = triangles[static_cast<size_t>(t)];
+              if (tri[0] == p || tri[1] == p || tri[2] == p) continue;
+              // The narrow phase's test below, bounded cheaply with the
+              // triangle's bounding sphere and its vertices' motion about
+              // their mean: on a smooth sheet this drops the triangles
+              // round the vertex, its neighbours in the cloth.
+              const Sphere& sp = triangle_sphere_[static_cast<size_t>(t)];
+              const double reach_bound = (sp.motion - move_p).norm() + sp.motion_spread;
+              const double keep = sp.radius + thickness + reach_bound + 2.0 * pad;
+              if ((xp - sp.centre).squaredNorm() > keep * keep) continue;
+              // A triangle round one of the vertex's neighbours is marked
+              // (negative): the narrow phase keeps it only once the cloth
+              // has folded the vertex over it.
+              found.push_back(neighbours(p, tri[0]) || neighbours(p, tri[1]) || neighbours(p, tri[2]) ? ~t : t);
             }
             // In triangle order, whatever the order the cells were visited
             // in; once each (a triangle whose own cells share a bucket is
