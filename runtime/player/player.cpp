@@ -151,6 +151,20 @@ bool RunawayWatch::update(double worst_strain, double touching_per_vertex, doubl
   return run_ >= seconds_ - 1e-9;
 }
 
+const sched::SourceRef* blamed_statement(const std::vector<sched::Phase>& phases, double t, bool* settling) {
+  auto is_settle = [](const sched::Phase& ph) { return ph.source.text.rfind("settle", 0) == 0; };
+  const sched::Phase* last = nullptr;
+  const sched::Phase* acting = nullptr;  // the last begun that is not a settle
+  for (const auto& ph : phases)
+    if (ph.start <= t + 1e-9) {
+      last = &ph;
+      if (!is_settle(ph)) acting = &ph;
+    }
+  if (settling) *settling = last && is_settle(*last) && acting;
+  if (last && is_settle(*last) && acting) return &acting->source;
+  return last ? &last->source : nullptr;
+}
+
 bool Play(const sched::Schedule& schedule, const Collider& body, PatternSource& patterns, const PlayOptions& options,
           DrapeResult* result, std::string* error) {
   using Clock = std::chrono::steady_clock;
@@ -400,15 +414,14 @@ bool Play(const sched::Schedule& schedule, const Collider& body, PatternSource& 
                                        static_cast<double>(std::max<size_t>(1, solver.positions().size()));
     if (runaway.update(solver.stats().max_strain_before_limit, touching_per_vertex, t1 - t0)) {
       r.blew_up_at = t1;
-      // Blamed on the statement begun last: the one whose hands were at work.
-      sched::SourceRef at{schedule.source_file, 0, 0, ""};
-      for (const auto& ph : schedule.phases)
-        if (ph.start <= t1 + 1e-9) at = ph.source;
+      bool settling = false;
+      const sched::SourceRef* blamed = blamed_statement(schedule.phases, t1, &settling);
+      const sched::SourceRef at = blamed ? *blamed : sched::SourceRef{schedule.source_file, 0, 0, ""};
       r.problems.push_back({0, at,
-                            fmt::format("the cloth blew up at {:.2f} s of cloth time (its edges stretched to several "
+                            fmt::format("the cloth blew up at {:.2f} s of cloth time{} (its edges stretched to several "
                                         "times their length, step after step), so the run stopped there: give this "
                                         "statement more time (`over`), or less cloth to push into one place",
-                                        t1),
+                                        t1, settling ? ", while it settled after this statement" : ""),
                             true});
       break;
     }

@@ -73,6 +73,11 @@ class RunawayWatch {
   double run_ = 0;  // s on end of runaway steps
 };
 
+// The statement a blow-up at cloth time `t` is blamed on: the one begun
+// last, or, while the cloth settles, the last one before the settling (its
+// hands left the cloth as it is). Null before the first statement.
+const sched::SourceRef* blamed_statement(const std::vector<sched::Phase>& phases, double t, bool* settling);
+
 enum class Quality { Draft, Normal, High };
 
 struct PlayOptions {

@@ -420,5 +420,29 @@ TEST(RunawayWatch, NeedsTheStrainInEveryStepForAWhile) {
   for (int k = 0; k < 600; ++k) EXPECT_FALSE(stack.update(0.2, 4.0, dt));
 }
 
+// A blow-up is blamed on the statement begun last; while the cloth settles,
+// on the one before the settling, whose hands left the cloth as it is.
+TEST(BlamedStatement, IsTheLastBegunOrTheOneBeforeASettle) {
+  auto phase = [](double start, double end, int line, const char* text) {
+    return sched::Phase{start, end, sched::SourceRef{"lungi.drape", line, 1, text}};
+  };
+  const std::vector<sched::Phase> phases = {phase(0, 2.5, 19, "wrap lungi.corner.top_left around waist"),
+                                            phase(3.5, 7.5, 20, "lift lungi.edge.bottom to waist then tuck"),
+                                            phase(7.5, 9.5, 21, "settle 2 s")};
+  bool settling = true;
+  EXPECT_EQ(blamed_statement(phases, -0.1, &settling), nullptr);
+  EXPECT_FALSE(settling);
+  EXPECT_EQ(blamed_statement(phases, 1.0, &settling)->line, 19);
+  EXPECT_EQ(blamed_statement(phases, 3.0, &settling)->line, 19);  // between statements: the one before
+  EXPECT_EQ(blamed_statement(phases, 7.0, &settling)->line, 20);
+  EXPECT_FALSE(settling);
+  EXPECT_EQ(blamed_statement(phases, 8.1, &settling)->line, 20);  // settling after the tuck
+  EXPECT_TRUE(settling);
+  // A script that only settles blames its settle.
+  const std::vector<sched::Phase> only = {phase(0, 2, 5, "settle 2 s")};
+  EXPECT_EQ(blamed_statement(only, 1.0, &settling)->line, 5);
+  EXPECT_FALSE(settling);
+}
+
 }  // namespace
 }  // namespace drape::runtime
