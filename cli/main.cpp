@@ -349,9 +349,9 @@ int main(int argc, char** argv) {
     for (const auto& e : result.expectations) passed += e.passed;
     if (!run_quiet) {
       std::cerr << fmt::format(
-          "drape: {} draped in {:.1f} s ({:.1f} s simulated, {} substeps, {} vertices, {} triangles)\n",
-          s.style.empty() ? path : s.style, result.wall_seconds, result.simulated_seconds, result.substeps,
-          result.vertices, result.triangles);
+          "drape: {} {} {:.1f} s ({:.1f} s simulated, {} substeps, {} vertices, {} triangles)\n",
+          s.style.empty() ? path : s.style, result.blew_up_at >= 0 ? "blew up and stopped after" : "draped in",
+          result.wall_seconds, result.simulated_seconds, result.substeps, result.vertices, result.triangles);
       std::cerr << fmt::format(
           "  strain max {:.1f}%{} mean {:.2f}%, penetrations {}, self-intersections {}, kinetic energy {:.2g} J\n",
           result.strain_max * 100, nearest_point_landmark(*body, result.strain_max_at), result.strain_mean * 100,
