@@ -122,7 +122,17 @@ int main(int argc, char** argv) {
     const int frames = static_cast<int>(std::lround(seconds * fps));
     const auto t0 = std::chrono::steady_clock::now();
     const std::clock_t c0_cpu = std::clock();
-    for (int f = 0; f < frames; ++f) solver.step(1.0 / fps);
+    // BENCH_TRACE=1: the crossings, searches and pairs after every frame
+    // (counting the crossings is slow: the times are then not the bench's).
+    const bool trace = std::getenv("BENCH_TRACE") != nullptr;
+    for (int f = 0; f < frames; ++f) {
+      solver.step(1.0 / fps);
+      if (trace)
+        std::fprintf(stderr, "frame %d isect %d builds %lld pairs %d substeps %d strain %.3f\n", f,
+                     drape::runtime::count_self_intersections(solver.positions(), mesh.triangles),
+                     solver.stats().collision_builds, solver.stats().self_contact_pairs,
+                     solver.stats().last_substeps, solver.stats().max_strain_before_limit);
+    }
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const double cpu = static_cast<double>(std::clock() - c0_cpu) / CLOCKS_PER_SEC;
     const auto& st = solver.stats();

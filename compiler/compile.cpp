@@ -2310,9 +2310,18 @@ ActionResult Compiler::action(const ast::Action& a, ActionContext ctx) {
     for (const auto& p : start_pos) t.target_offsets.push_back((p - from) * factor);
   };
   // Each node to the ring at its own bearing, `out` beyond it, a wound
-  // hem's layers kept in order.
-  auto onto_ring = [&](const Landmark& ring, double out) {
-    return paths::onto_ring(ring, start_pos, out, std::max(3 * thick, 0.01));
+  // hem's layers kept in order (turned over when it is folded up).
+  auto onto_ring = [&](const Landmark& ring, double out, bool folded_up, double max_length) {
+    return paths::onto_ring(ring, start_pos, out, std::max(3 * thick, 0.01), folded_up, max_length);
+  };
+  // How long the subject's nodes, in order, are in the flat cloth.
+  auto rest_length = [&]() {
+    double l = 0;
+    for (size_t k = 1; k < subject->nodes.size(); ++k)
+      l += (g->pattern->node_uv(static_cast<size_t>(subject->nodes[k])) -
+            g->pattern->node_uv(static_cast<size_t>(subject->nodes[k - 1])))
+               .norm();
+    return l;
   };
   // Sets a track to bring its nodes (in order) to these points: the centre
   // to their centre, each node to its own offset from it.
@@ -2328,11 +2337,19 @@ ActionResult Compiler::action(const ast::Action& a, ActionContext ctx) {
   // that the nodes come up outside the cloth hanging below the ring, then
   // onto it. Returns the ring targets.
   auto ring_move = [&](const Landmark& ring, double out, double bulge) {
-    const std::vector<Vec3> to = onto_ring(ring, out);
+    // The hem goes round outside the cloth there, so round a larger ring
+    // than the cloth above it: no longer than it is (with a little slack),
+    // or the hands would stretch it (the lungi's hem is as long as its top).
+    const double max_length = 0.95 * rest_length();
+    const std::vector<Vec3> to = onto_ring(ring, out, true, max_length);
     const double t_mid = start + 0.5 * dur;
     sched::Track first = t;
     first.end = t_mid;
     first.release = sched::kForever;
+    // Half-way it stands out from the cloth hanging there, as the hands
+    // hold it off the cloth while they bring it up. (A smaller bulge, to
+    // keep the hem as long as it is there, let the lungi's hem come higher
+    // but caught it in the cloth: 6 700 crossings and 6 times the time.)
     std::vector<Vec3> mid;
     for (size_t k = 0; k < to.size(); ++k) {
       Vec3 radial = to[k] - ring.ring_center;
@@ -2424,12 +2441,18 @@ ActionResult Compiler::action(const ast::Action& a, ActionContext ctx) {
         return res;
       }
       t.kind = sched::TrackKind::Tuck;
-      if (!g->laid.empty() && std::all_of(subject->nodes.begin(), subject->nodes.end(),
-                                          [&](int nd) { return g->laid[static_cast<size_t>(nd)] != 0; })) {
+      const bool laid = !g->laid.empty() && std::all_of(subject->nodes.begin(), subject->nodes.end(), [&](int nd) {
+        return g->laid[static_cast<size_t>(nd)] != 0;
+      });
+      if (laid || target_lm->kind == Landmark::Kind::Ring) {
         // An end a wrap laid on round the body is tucked in where it came
-        // round: held there, just as it lies over the layers beneath.
+        // round: held there, just as it lies over the layers beneath. So is
+        // a hem lifted to a ring all round: it came up outside the cloth
+        // already there, and pushed in to the body at its own bearing it
+        // would go through the waistband (the lungi blew up so).
         t.end = t.start;
         t.waypoints.clear();
+        t.target_offsets.clear();
         add_track(t, f, a.span);
         res.end = start;
         res.subject = subject;
@@ -2437,13 +2460,6 @@ ActionResult Compiler::action(const ast::Action& a, ActionContext ctx) {
         res.landmark_name = target_name;
         hand_.reset();
         return res;
-      }
-      if (target_lm->kind == Landmark::Kind::Ring) {
-        // Tucked all round (after a lift to the ring): each node just under
-        // the outer layer at its own bearing.
-        drive_to(&t, onto_ring(*target_lm, thick * 1.5));
-        hands_free_after = true;
-        break;
       }
       // Just under the outer layer: at the body surface, a little more than a layer out.
       Vec3 to = target_lm->point + target_lm->normal * (thick * 1.5);

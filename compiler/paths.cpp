@@ -6,7 +6,8 @@
 
 namespace drape::compiler::paths {
 
-std::vector<Vec3> onto_ring(const Landmark& ring, const std::vector<Vec3>& points, double out, double layer_gap) {
+std::vector<Vec3> onto_ring(const Landmark& ring, const std::vector<Vec3>& points, double out, double layer_gap,
+                            bool folded_up, double max_length) {
   const size_t n = points.size();
   std::vector<Vec3> dir(n);
   std::vector<double> bearing(n), radius(n);
@@ -20,9 +21,11 @@ std::vector<Vec3> onto_ring(const Landmark& ring, const std::vector<Vec3>& point
   }
   // Whole turns wound so far, along the points' order.
   std::vector<int> layer(n, 0);
+  std::vector<double> turned(n, 0.0);  // bearing, unwrapped along the points
   double unwrapped = 0;
   for (size_t k = 1; k < n; ++k) {
     unwrapped += std::remainder(bearing[k] - bearing[k - 1], 2 * std::numbers::pi);
+    turned[k] = unwrapped;
     layer[k] = static_cast<int>(std::floor(std::abs(unwrapped) / (2 * std::numbers::pi) + 1e-6));
   }
   const int layers = n ? *std::max_element(layer.begin(), layer.end()) + 1 : 0;
@@ -37,14 +40,35 @@ std::vector<Vec3> onto_ring(const Landmark& ring, const std::vector<Vec3>& point
   std::vector<int> rank(static_cast<size_t>(layers), 0);
   for (int l = 0; l < layers; ++l)
     for (int m = 0; m < layers; ++m)
-      if (mean_r[static_cast<size_t>(m)] < mean_r[static_cast<size_t>(l)]) ++rank[static_cast<size_t>(l)];
+      if (folded_up ? mean_r[static_cast<size_t>(m)] > mean_r[static_cast<size_t>(l)]
+                    : mean_r[static_cast<size_t>(m)] < mean_r[static_cast<size_t>(l)])
+        ++rank[static_cast<size_t>(l)];
   const double rx = std::max(ring.ring_radius_x, 1e-3), rz = std::max(ring.ring_radius_z, 1e-3);
-  std::vector<Vec3> to;
-  to.reserve(n);
-  for (size_t k = 0; k < n; ++k) {
-    const Vec3& d = dir[k];
-    const double r = 1.0 / std::sqrt((d.x() / rx) * (d.x() / rx) + (d.z() / rz) * (d.z() / rz));
-    to.push_back(ring.ring_center + d * (r + out + layer_gap * rank[static_cast<size_t>(layer[k])]));
+  double mean_turned = 0;
+  for (double a : turned) mean_turned += a;
+  if (n) mean_turned /= static_cast<double>(n);
+  // The points at their bearings, drawn `squeeze` times closer together
+  // about their middle one.
+  auto place = [&](double squeeze) {
+    std::vector<Vec3> to;
+    to.reserve(n);
+    for (size_t k = 0; k < n; ++k) {
+      const double a = bearing[0] + mean_turned + squeeze * (turned[k] - mean_turned);
+      const Vec3 d(std::sin(a), 0.0, std::cos(a));
+      const double r = 1.0 / std::sqrt((d.x() / rx) * (d.x() / rx) + (d.z() / rz) * (d.z() / rz));
+      to.push_back(ring.ring_center + d * (r + out + layer_gap * rank[static_cast<size_t>(layer[k])]));
+    }
+    return to;
+  };
+  std::vector<Vec3> to = place(1.0);
+  if (max_length > 0.0) {
+    // An edge as long as the ring round it cannot lie round the outside of
+    // it: its points are drawn together until it fits.
+    double squeeze = 1.0;
+    for (int it = 0; it < 8 && length(to) > max_length; ++it) {
+      squeeze *= std::max(0.1, max_length / length(to));
+      to = place(squeeze);
+    }
   }
   return to;
 }

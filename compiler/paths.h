@@ -48,7 +48,15 @@ ThrowPath throw_over(const BodyInfo& body, const Vec3& from, const Landmark& ove
 // to the waist all round. Points that wind round more than once (in their
 // order) keep their layers' order, inner to outer as they are now, each
 // layer `layer_gap` further out, so no two layers are brought to one place.
-std::vector<Vec3> onto_ring(const Landmark& ring, const std::vector<Vec3>& points, double out, double layer_gap);
+// `folded_up`: the points are a hem brought up outside the cloth above it,
+// which turns the stack over: the layer now innermost ends outermost (fold
+// a stack of two layers up over itself and the inner one goes round the
+// outside of the bend). `max_length` > 0: the points (an edge of the cloth,
+// in order) are drawn together round their middle bearing until the path
+// through them is no longer than that (an edge as long as the waist is
+// round cannot lie round the outside of the cloth there at full length).
+std::vector<Vec3> onto_ring(const Landmark& ring, const std::vector<Vec3>& points, double out, double layer_gap,
+                            bool folded_up = false, double max_length = 0.0);
 
 // Length of a polyline.
 double length(const std::vector<Vec3>& points);

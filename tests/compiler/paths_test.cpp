@@ -70,6 +70,55 @@ TEST(Paths, OntoARingKeepsEachBearingAndTheLayersInOrder) {
   for (const auto& q : onto_ring(waist, part, out, gap)) EXPECT_NEAR(std::hypot(q.x(), q.z()), 0.15 + out, 1e-9);
 }
 
+// The same hem folded up outside the cloth above it: the fold turns the
+// stack over, so the turn that hung inside comes up outermost.
+TEST(Paths, OntoARingFoldedUpTurnsTheLayersOver) {
+  testing::ToyBody body;
+  Landmark waist = *body.landmark("waist");
+  std::vector<Vec3> hem;
+  for (int k = 0; k < 48; ++k) {
+    const double a = 2 * std::numbers::pi * k / 24.0;
+    const double r = 0.25 + 0.02 * k / 24.0;  // the second turn outside the first
+    hem.emplace_back(r * std::sin(a), 0.3, r * std::cos(a));
+  }
+  const double out = 0.01, gap = 0.008;
+  auto to = onto_ring(waist, hem, out, gap, /*folded_up=*/true);
+  for (size_t k = 0; k < hem.size(); ++k)
+    EXPECT_NEAR(std::hypot(to[k].x(), to[k].z()), k < 24 ? 0.15 + out + gap : 0.15 + out, 1e-9) << k;
+}
+
+// An edge too short to go round outside the ring at every point's own
+// bearing is drawn together round its middle until it fits, its points in
+// their order; one long enough is left at its bearings.
+TEST(Paths, OntoARingDrawsAnEdgeTogetherUntilItFits) {
+  testing::ToyBody body;
+  Landmark waist = *body.landmark("waist");  // a 15 cm circle
+  std::vector<Vec3> hem;
+  for (int k = 0; k <= 40; ++k) {
+    const double a = 1.5 * std::numbers::pi * k / 40.0;  // three quarters of a turn
+    hem.emplace_back(0.25 * std::sin(a), 0.3, 0.25 * std::cos(a));
+  }
+  const double out = 0.01;
+  const double free_length = drape::compiler::paths::length(onto_ring(waist, hem, out, 0.0));
+  EXPECT_NEAR(free_length, 0.75 * 2 * std::numbers::pi * 0.16, 0.005);
+  auto loose = onto_ring(waist, hem, out, 0.0, false, 2 * free_length);
+  for (size_t k = 0; k < hem.size(); ++k)
+    EXPECT_NEAR(std::atan2(loose[k].x(), loose[k].z()), std::atan2(hem[k].x(), hem[k].z()), 1e-9) << k;
+  const double max_length = 0.5 * free_length;
+  auto to = onto_ring(waist, hem, out, 0.0, false, max_length);
+  EXPECT_LE(drape::compiler::paths::length(to), max_length + 1e-9);
+  EXPECT_GT(drape::compiler::paths::length(to), 0.8 * max_length) << "drawn together no more than it needs";
+  double previous = std::atan2(to[0].x(), to[0].z());
+  for (size_t k = 1; k < to.size(); ++k) {
+    EXPECT_NEAR(std::hypot(to[k].x(), to[k].z()), 0.15 + out, 1e-9) << k;
+    const double a = std::atan2(to[k].x(), to[k].z());
+    EXPECT_GT(std::remainder(a - previous, 2 * std::numbers::pi), 0.0) << "in order, node " << k;
+    previous = a;
+  }
+  // Round its middle: the middle point keeps (about) its bearing.
+  EXPECT_NEAR(std::atan2(to[20].x(), to[20].z()), std::atan2(hem[20].x(), hem[20].z()), 0.02);
+}
+
 TEST(Paths, WrapLayersGrowOutward) {
   testing::ToyBody body;
   Landmark waist = *body.landmark("waist");

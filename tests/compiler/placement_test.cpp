@@ -263,7 +263,7 @@ std::vector<Eigen::Vector3d> track_end(const sched::Track& t) {
 
 double bearing(const Eigen::Vector3d& p) { return std::atan2(p.x(), p.z()); }
 
-TEST(Placement, AHemLiftedToTheWaistComesUpAllRoundAndIsTuckedAllRound) {
+TEST(Placement, AHemLiftedToTheWaistComesUpAllRoundOutsideAndIsTuckedWhereItLies) {
   auto c = compile_text("garment lungi = rectangle(1.2 m, 0.8 m)\n  resolution 5 cm\n"
                         "place lungi around waist\n"
                         "lift lungi.edge.bottom to waist then tuck\n");
@@ -278,28 +278,39 @@ TEST(Placement, AHemLiftedToTheWaistComesUpAllRoundAndIsTuckedAllRound) {
   // Where the hem hangs now, node by node.
   const auto& placed = c.schedule->garments[0].initial_positions;
   const double th = c.schedule->garments[0].material.thickness;
-  const auto up = track_end(*lifts[1]), under = track_end(*tuck), mid = track_end(*lifts[0]);
+  const auto up = track_end(*lifts[1]), mid = track_end(*lifts[0]);
   ASSERT_EQ(up.size(), tuck->nodes.size());
-  double spread = 0;
+  double spread = 0, previous = 0, turned = 0;
   for (size_t k = 0; k < up.size(); ++k) {
     const Eigen::Vector3d hem = placed[static_cast<size_t>(tuck->nodes[k])];
-    // Each hem node comes up to the waist (a 15 cm circle here) at its own
-    // bearing, a centimetre and three layers out, and is tucked there just
-    // under the outer layer.
+    // Each hem node comes up to the waist (a 15 cm circle here), a
+    // centimetre and three layers out, in the order it hangs round.
     EXPECT_NEAR(up[k].y(), 1.0, 1e-9) << k;
-    EXPECT_NEAR(std::hypot(up[k].x(), up[k].z()), 0.15 + 3 * th + 0.01, 1e-9) << k;
-    EXPECT_NEAR(std::hypot(under[k].x(), under[k].z()), 0.15 + 1.5 * th, 1e-9) << k;
-    double turn = std::abs(bearing(up[k]) - bearing(hem));
-    turn = std::min(turn, 2 * std::numbers::pi - turn);
-    EXPECT_LT(turn, 1e-6) << k;
+    EXPECT_GE(std::hypot(up[k].x(), up[k].z()), 0.15 + 3 * th + 0.01 - 1e-9) << k;
+    if (k > 0) {
+      const double step = std::remainder(bearing(up[k]) - previous, 2 * std::numbers::pi);
+      EXPECT_GT(step * turned, -1e-12) << "the hem comes up in the order it hangs, node " << k;
+      if (turned == 0) turned = step;
+    }
+    previous = bearing(up[k]);
     // Half-way, it is out beyond the straight line from the hem to the
     // waist: it comes up outside the cloth that hangs there.
     const Eigen::Vector3d straight = 0.5 * (hem + up[k]);
     EXPECT_GT(std::hypot(mid[k].x(), mid[k].z()), std::hypot(straight.x(), straight.z()) + 0.05) << k;
     spread = std::max(spread, (up[k] - up[0]).norm());
   }
+  // Round outside the waist it would need more than its 1.2 m: it is drawn
+  // together to fit, so the hands do not stretch it.
+  EXPECT_LE(drape::compiler::paths::length(up), 0.95 * 1.2 + 1e-9);
   // Not gathered to one point: the hem still goes round the waist.
   EXPECT_GT(spread, 0.25);
+  // The tuck holds it where it is when the lift is done, as it lies over
+  // the waistband: pushed in to the body it would go through the layers
+  // there.
+  EXPECT_EQ(tuck->end, tuck->start);
+  EXPECT_TRUE(tuck->waypoints.empty());
+  EXPECT_TRUE(tuck->target_offsets.empty());
+  EXPECT_EQ(tuck->release, sched::kForever);
 }
 
 TEST(Placement, ALiftGathersAHandfulButRaisesAWholeEdgeAsItLies) {
