@@ -22,6 +22,10 @@ namespace drape::runtime {
 
 namespace {
 
+// How much nearer than a path's first waypoint another must be to the nodes
+// for them to join the path there (join_path).
+constexpr double kJoinMargin = 0.05;
+
 // A track while it plays: what it captured when it began.
 struct LiveTrack {
   const sched::Track* track = nullptr;
@@ -42,7 +46,26 @@ struct LiveTrack {
   std::shared_ptr<const sched::LayPath> lay;
   double lay_swing = 0;
   std::vector<Eigen::Vector3d> lay_from;
+  // A path from where the nodes are that the compiler planned from
+  // elsewhere (it knows where a statement leaves its own nodes, not the
+  // cloth they pull along), joined where it passes nearest to them.
+  std::shared_ptr<const sched::Track> joined;
 };
+
+// The track with the waypoints before the one nearest `from` dropped, when
+// that one is nearer than the first by more than `margin`: the nodes join
+// the path there instead of going back to where the compiler thought they
+// were. Null when the path is kept as it is.
+std::shared_ptr<const sched::Track> join_path(const sched::Track& tr, const Eigen::Vector3d& from, double margin) {
+  if (!tr.from_current || tr.waypoints.size() < 2 || tr.lay) return nullptr;
+  size_t nearest = 0;
+  for (size_t k = 1; k < tr.waypoints.size(); ++k)
+    if ((tr.waypoints[k] - from).norm() < (tr.waypoints[nearest] - from).norm()) nearest = k;
+  if (nearest == 0 || (tr.waypoints[nearest] - from).norm() > (tr.waypoints[0] - from).norm() - margin) return nullptr;
+  auto joined = std::make_shared<sched::Track>(tr);
+  joined->waypoints.erase(joined->waypoints.begin(), joined->waypoints.begin() + static_cast<std::ptrdiff_t>(nearest));
+  return joined;
+}
 
 // How much of the difference between where a lay's nodes were and where the
 // lay starts is left at progress s: gone by a quarter of the way.
@@ -62,7 +85,7 @@ void targets_at(const LiveTrack& lt, double t, std::vector<Eigen::Vector3d>* out
       (*out)[i] = lt.lay->at(laid, tr.lay->distance[i], tr.lay->drop[i], keep * lt.lay_swing) + keep * lt.lay_from[i];
     return;
   }
-  Eigen::Vector3d c = sched::track_centre_at(tr, lt.start_centre, t);
+  Eigen::Vector3d c = sched::track_centre_at(lt.joined ? *lt.joined : tr, lt.start_centre, t);
   const double angle = tr.turn.norm();
   const Eigen::Matrix3d turn =
       angle > 0 ? Eigen::AngleAxisd(s * angle, tr.turn / angle).toRotationMatrix() : Eigen::Matrix3d::Identity();
@@ -299,6 +322,7 @@ bool Play(const sched::Schedule& schedule, const Collider& body, PatternSource& 
         lt.start_centre /= static_cast<double>(tr.nodes.size());
         for (int n : tr.nodes) lt.captured.push_back(pos[lt.offset + static_cast<size_t>(n)] - lt.start_centre);
         if (!tr.from_current && !tr.waypoints.empty()) lt.start_centre = tr.waypoints.front();
+        lt.joined = join_path(tr, lt.start_centre, kJoinMargin);
         if (tr.lay) {
           lt.lay = std::make_shared<const sched::LayPath>(*tr.lay);
           // The end is held out straight at some angle from the spiral's

@@ -96,6 +96,47 @@ TEST(Player, DrivenNodesFollowTheirPathAndHold) {
   EXPECT_GT(r.substeps, 0);
 }
 
+// The compiler plans a path from where it thinks the nodes are; cloth that
+// another statement pulled along is elsewhere. Nodes that start nearer a
+// later point of the path join it there rather than go back to its start
+// (the toga's P_S was sent up to where the folded line had been, above the
+// head, before going to the right shoulder).
+TEST(Player, NodesJoinAPathWhereItPassesNearestThem) {
+  sched::Schedule s = flat_cloth(1.0);
+  sched::Track t = drive(s, "corner.top_left", "pin", 0.2, 1.2);
+  // The corner is at (-0.3, 1.0, -0.3); the plan starts 60 cm above it.
+  t.waypoints = {Eigen::Vector3d(-0.3, 1.6, -0.3), Eigen::Vector3d(-0.2, 1.05, -0.3),
+                 Eigen::Vector3d(0.0, 1.05, -0.3)};
+  s.tracks.push_back(t);
+  s.duration = 1.6;
+  DrapeResult r;
+  PlayOptions po;
+  po.threads = 1;
+  po.record_fps = 30;
+  ASSERT_TRUE(play_in_air(s, &r, po));
+  double highest = 0;
+  for (const auto& frame : r.garments[0].frames) highest = std::max(highest, frame[static_cast<size_t>(t.nodes[0])].y());
+  EXPECT_LT(highest, 1.1) << "the corner went back up to the path's start";
+  const auto& p = r.garments[0].positions[static_cast<size_t>(t.nodes[0])];
+  EXPECT_NEAR((p - Eigen::Vector3d(0.0, 1.05, -0.3)).norm(), 0.0, 1e-3) << "and still ends at the target";
+  // A path whose first point is the nearest is followed from its start.
+  sched::Schedule s2 = flat_cloth(1.0);
+  sched::Track t2 = drive(s2, "corner.top_left", "pin", 0.2, 1.2);
+  t2.waypoints = {Eigen::Vector3d(-0.3, 1.3, -0.3), Eigen::Vector3d(0.0, 1.6, -0.3)};
+  s2.tracks.push_back(t2);
+  s2.duration = 1.6;
+  DrapeResult r2;
+  ASSERT_TRUE(play_in_air(s2, &r2, po));
+  double highest2 = 0, where_x = 0;
+  for (const auto& frame : r2.garments[0].frames) {
+    const auto& q = frame[static_cast<size_t>(t2.nodes[0])];
+    if (q.y() > 1.25 && where_x == 0) where_x = q.x();
+    highest2 = std::max(highest2, q.y());
+  }
+  EXPECT_GT(highest2, 1.55);
+  EXPECT_LT(where_x, -0.2) << "it rose first, through the first point, before going across";
+}
+
 TEST(Player, ReleasedNodesFall) {
   sched::Schedule s = flat_cloth(1.0);
   sched::Track t = drive(s, "edge.top", "pin", 0, 0.1);
