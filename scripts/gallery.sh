@@ -21,7 +21,7 @@ trap 'rm -rf "$tmp"' EXIT
   echo
   echo "Every style of the standard library on the default body, front, left side and back."
   echo "Made by \`scripts/gallery.sh\` (quality: $quality${SET:+, $SET}); regenerate it after a change."
-  echo "Each says whether the style's own \`expect\` lines passed; \`scripts/acceptance.sh\` checks more (crossings, cloth in the body, strain)."
+  echo "Each says whether the style's own \`expect\` lines passed, and what they do not check: how many cloth triangle pairs cross, how many cloth vertices are deeper than the thickness in the body, and the worst edge strain (\`scripts/acceptance.sh\` runs every body)."
   echo
 } > "$tmp/gallery.md"
 for f in stdlib/*.drape; do
@@ -43,12 +43,25 @@ for f in stdlib/*.drape; do
          [ -n "$blew" ] && status="the cloth blew up at $(printf "%.1f" "$blew") s of cloth time and the run stopped there"
        else status="failed (exit $rc), no picture"; picture=no; rm -f "docs/gallery/$name.png"; fi ;;
   esac
+  # What the expectations do not say: crossings, cloth in the body, strain.
+  checks=""
+  if [ "$picture" = yes ] && [ -f "$tmp/$name.json" ]; then
+    crossings=$(sed -n 's/^ *"self_intersections": \([0-9]*\).*/\1/p' "$tmp/$name.json")
+    inside=$(awk '/"penetration": \{/ {p = 1} p && /"count":/ {gsub(/[^0-9]/, ""); print; exit}' "$tmp/$name.json")
+    strain=$(awk '/"strain": \{/ {s = 1} s && /"max":/ {gsub(/[^0-9.eE+-]/, ""); print; exit}' "$tmp/$name.json")
+    limit=$(awk '/"strain": \{/ {s = 1} s && /"limit":/ {gsub(/[^0-9.eE+-]/, ""); print; exit}' "$tmp/$name.json")
+    if [ -n "$crossings" ] && [ -n "$strain" ] && [ -n "$limit" ]; then
+      checks=$(awk -v c="$crossings" -v i="${inside:-?}" -v s="$strain" -v l="$limit" 'BEGIN {
+        printf "; %s crossing triangle pairs, %s cloth vertices in the body, edge strain up to %.0f%% (limit %.0f%%)",
+               c, i, 100 * s, 100 * l }')
+    fi
+  fi
   title=$(sed -n 's/^style [a-z_]* "\(.*\)"$/\1/p' "$f")
   {
     echo "## $title (\`$name\`)"
     echo
     if [ "$picture" = yes ]; then echo "![$name](gallery/$name.png)"; echo; fi
-    echo "$secs s wall, $status."
+    echo "$secs s wall, $status$checks."
     echo
   } >> "$tmp/gallery.md"
 done
