@@ -2210,7 +2210,7 @@ ActionResult Compiler::action(const ast::Action& a, ActionContext ctx) {
       return res;
     }
     res.end = ctx.start + *q;
-    phases_.push_back({ctx.start, res.end, ref(f, a.span)});
+    phases_.push_back({ctx.start, res.end, ref(f, a.span), /*settling=*/true});
     return res;
   }
   if (a.verb == ast::Verb::Release) {

@@ -142,6 +142,7 @@ struct Expectation {
 struct Phase {
   double start = 0, end = 0;
   SourceRef source;
+  bool settling = false;  // a `settle`: no hands on the cloth, it is left to itself
 };
 
 struct Schedule {

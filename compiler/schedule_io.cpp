@@ -202,7 +202,11 @@ nlohmann::json to_json(const Schedule& s) {
     j["tracks"].push_back(tj);
   }
   j["phases"] = nlohmann::json::array();
-  for (const auto& p : s.phases) j["phases"].push_back({{"start", p.start}, {"end", p.end}, {"source", source_json(p.source)}});
+  for (const auto& p : s.phases) {
+    nlohmann::json pj = {{"start", p.start}, {"end", p.end}, {"source", source_json(p.source)}};
+    if (p.settling) pj["settling"] = true;
+    j["phases"].push_back(pj);
+  }
   j["expectations"] = nlohmann::json::array();
   for (const auto& e : s.expectations) {
     nlohmann::json ej{{"kind", expect_name(e.kind)}, {"text", e.text},         {"garment", e.garment},
@@ -306,7 +310,8 @@ std::optional<Schedule> from_json(const nlohmann::json& j, std::string* error) {
       s.tracks.push_back(std::move(t));
     }
     for (const auto& pj : j.value("phases", nlohmann::json::array())) {
-      s.phases.push_back({pj.at("start").get<double>(), pj.at("end").get<double>(), json_source(pj.at("source"))});
+      s.phases.push_back({pj.at("start").get<double>(), pj.at("end").get<double>(), json_source(pj.at("source")),
+                          pj.value("settling", false)});
     }
     for (const auto& ej : j.value("expectations", nlohmann::json::array())) {
       Expectation e;

@@ -175,7 +175,7 @@ bool RunawayWatch::update(double worst_strain, double touching_per_vertex, doubl
 }
 
 const sched::SourceRef* blamed_statement(const std::vector<sched::Phase>& phases, double t, bool* settling) {
-  auto is_settle = [](const sched::Phase& ph) { return ph.source.text.rfind("settle", 0) == 0; };
+  auto is_settle = [](const sched::Phase& ph) { return ph.settling; };
   const sched::Phase* last = nullptr;
   const sched::Phase* acting = nullptr;  // the last begun that is not a settle
   for (const auto& ph : phases)

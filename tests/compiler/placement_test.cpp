@@ -313,6 +313,28 @@ TEST(Placement, AHemLiftedToTheWaistComesUpAllRoundOutsideAndIsTuckedWhereItLies
   EXPECT_EQ(tuck->release, sched::kForever);
 }
 
+// Each statement's span of cloth time is in the schedule; a `settle`'s is
+// marked, so the runtime can blame a blow-up while the cloth settles on the
+// statement whose hands left it so, and the mark survives the JSON form.
+TEST(Placement, ASettleIsMarkedAmongTheStatementsPhases) {
+  auto c = compile_text("garment lungi = rectangle(1.2 m, 0.8 m)\n  resolution 5 cm\n"
+                        "place lungi around waist\n"
+                        "lift lungi.edge.bottom by 10 cm\n"
+                        "settle 2 s\n");
+  ASSERT_TRUE(c.schedule) << c.diagnostics;
+  const auto& phases = c.schedule->phases;
+  ASSERT_GE(phases.size(), 2u);
+  EXPECT_EQ(phases.back().source.line, 5);
+  EXPECT_TRUE(phases.back().settling);
+  EXPECT_NEAR(phases.back().end - phases.back().start, 2.0, 1e-9);
+  for (size_t k = 0; k + 1 < phases.size(); ++k) EXPECT_FALSE(phases[k].settling) << phases[k].source.text;
+  std::string err;
+  auto back = sched::from_json(sched::to_json(*c.schedule), &err);
+  ASSERT_TRUE(back) << err;
+  ASSERT_EQ(back->phases.size(), phases.size());
+  for (size_t k = 0; k < phases.size(); ++k) EXPECT_EQ(back->phases[k].settling, phases[k].settling) << k;
+}
+
 TEST(Placement, ALiftGathersAHandfulButRaisesAWholeEdgeAsItLies) {
   auto c = compile_text("garment cloth = rectangle(1.2 m, 0.8 m)\n  resolution 5 cm\n"
                         "place cloth around waist\n"

@@ -464,8 +464,8 @@ TEST(RunawayWatch, NeedsTheStrainInEveryStepForAWhile) {
 // A blow-up is blamed on the statement begun last; while the cloth settles,
 // on the one before the settling, whose hands left the cloth as it is.
 TEST(BlamedStatement, IsTheLastBegunOrTheOneBeforeASettle) {
-  auto phase = [](double start, double end, int line, const char* text) {
-    return sched::Phase{start, end, sched::SourceRef{"lungi.drape", line, 1, text}};
+  auto phase = [](double start, double end, int line, const std::string& text) {
+    return sched::Phase{start, end, sched::SourceRef{"lungi.drape", line, 1, text}, text.rfind("settle", 0) == 0};
   };
   const std::vector<sched::Phase> phases = {phase(0, 2.5, 19, "wrap lungi.corner.top_left around waist"),
                                             phase(3.5, 7.5, 20, "lift lungi.edge.bottom to waist then tuck"),
