@@ -49,9 +49,9 @@ for f in stdlib/*.drape; do
     crossings=$(sed -n 's/^ *"self_intersections": \([0-9]*\).*/\1/p' "$tmp/$name.json")
     inside=$(awk '/"penetration": \{/ {p = 1} p && /"count":/ {gsub(/[^0-9]/, ""); print; exit}' "$tmp/$name.json")
     strain=$(awk '/"strain": \{/ {s = 1} s && /"max":/ {gsub(/[^0-9.eE+-]/, ""); print; exit}' "$tmp/$name.json")
-    limit=$(awk '/"strain": \{/ {s = 1} s && /"limit":/ {gsub(/[^0-9.eE+-]/, ""); print; exit}' "$tmp/$name.json")
-    if [ -n "$crossings" ] && [ -n "$strain" ] && [ -n "$limit" ]; then
-      checks=$(awk -v c="$crossings" -v i="${inside:-?}" -v s="$strain" -v l="$limit" 'BEGIN {
+    strain_limit=$(awk '/"strain": \{/ {s = 1} s && /"limit":/ {gsub(/[^0-9.eE+-]/, ""); print; exit}' "$tmp/$name.json")
+    if [ -n "$crossings" ] && [ -n "$strain" ] && [ -n "$strain_limit" ]; then
+      checks=$(awk -v c="$crossings" -v i="${inside:-?}" -v s="$strain" -v l="$strain_limit" 'BEGIN {
         printf "; %s crossing triangle pairs, %s cloth vertices in the body, edge strain up to %.0f%% (limit %.0f%%)",
                c, i, 100 * s, 100 * l }')
     fi
