@@ -45,9 +45,16 @@ StrainStats edge_strain_stats(const std::vector<Eigen::Vector2d>& rest_uv, const
 
 namespace {
 
-// Sign of the volume of tetrahedron (a, b, c, d): +1, −1 or 0.
+// Sign of the volume of tetrahedron (a, b, c, d): +1, −1 or 0. A volume
+// within rounding of zero (under 1e-12 of the product of the three edges
+// from a) is 0: without that, triangles lying flat in one tilted plane
+// (a sheet as it is first put down) got random signs from rounding and were
+// counted as crossing.
 int orient(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d) {
-  const double v = (b - a).cross(c - a).dot(d - a);
+  const Vec3 ab = b - a, ac = c - a, ad = d - a;
+  const double v = ab.cross(ac).dot(ad);
+  const double scale = std::sqrt(ab.squaredNorm() * ac.squaredNorm() * ad.squaredNorm());
+  if (std::abs(v) <= 1e-12 * scale) return 0;
   return (v > 0) - (v < 0);
 }
 

@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
+
 #include "runtime/solver/cloth_solver.h"
 #include "runtime/solver/metrics.h"
 #include "runtime/solver/self_collision.h"
@@ -147,6 +149,28 @@ TEST(Layers, ThreeTurnWrapPulledTightHasNoCrossings) {
   EXPECT_LT(r_end, r_start - 0.0005 * static_cast<double>(mesh.positions.size()));
   const PenetrationStats pen = penetration_stats(s.positions(), cylinder, 1e-4);
   EXPECT_EQ(pen.count, 0);
+}
+
+// The crossing count counts crossings, not rounding: a flat sheet in a
+// tilted plane (as a sheet is first put down beside a body) has none,
+// whatever the tilt, and a fold pushed through the sheet still counts.
+TEST(CrossingCount, AFlatSheetInATiltedPlaneHasNoneAndAFoldThroughItDoes) {
+  for (double tilt : {0.0, 0.05, 0.3, 1.0}) {
+    const Vector3d along(std::cos(tilt), 0.0, -std::sin(tilt));
+    ClothMesh sheet = test::make_sheet(41, 31, 2.0, 1.5, Vector3d(0.61, 2.5, 0.02), along, -Vector3d::UnitY());
+    EXPECT_EQ(count_self_intersections(sheet.positions, sheet.triangles), 0) << "tilt " << tilt;
+    // Fold the lower half up over the upper half, rising from the fold and
+    // then dipping back through it (d is the distance from the fold line).
+    ClothMesh folded = sheet;
+    const Vector3d normal = along.cross(-Vector3d::UnitY());
+    for (size_t k = 0; k < folded.positions.size(); ++k) {
+      const double u = sheet.rest_uv[k].x(), v = sheet.rest_uv[k].y(), d = v - 0.75;
+      if (d <= 0) continue;
+      const double rise = 0.1 * d * (0.4 - d) / 0.04;  // up to 10 cm, back through it past d = 0.4 m
+      folded.positions[k] = Vector3d(0.61, 2.5, 0.02) + u * along + (0.75 - d) * -Vector3d::UnitY() + rise * normal;
+    }
+    EXPECT_GT(count_self_intersections(folded.positions, folded.triangles), 0) << "tilt " << tilt;
+  }
 }
 
 }  // namespace
