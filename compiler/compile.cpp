@@ -138,7 +138,7 @@ struct VerbSpec {
 const std::vector<VerbSpec>& verb_specs() {
   static const std::vector<VerbSpec> table = {
       {ast::Verb::Place, "place", {"around", "at", "leaving", "flare", "clearance"}, 0},
-      {ast::Verb::Fold, "fold", {"every", "lift", "step", "over", "at"}, 3},
+      {ast::Verb::Fold, "fold", {"every", "lift", "step", "toward", "over", "at"}, 3},
       {ast::Verb::Pleat, "pleat", {"count", "depth", "at", "over", "width"}, 3},
       {ast::Verb::Slide, "slide", {"along", "to", "clearance", "over", "at"}, 3},
       {ast::Verb::Wrap, "wrap", {"around", "turns", "direction", "clearance", "over", "at"}, 0},
@@ -2001,6 +2001,18 @@ void Compiler::place(const ast::Action& a, const Selection& subject, const Sourc
         pos[i] = origin + udir * (uv.x() - mid_u) + vdir * (uv.y() - lo.y());
       }
     }
+    // A flat start stays flat. Where the body reaches through the sheet as
+    // it was put (a hand hanging beside the hip), the whole sheet stands
+    // further out along the landmark's normal until it clears; pushing out
+    // only the nodes inside, each along the body's own normal, would crease
+    // the sheet round the limb and through itself.
+    const double want = g->setup.material.thickness * 2 + 0.005;
+    for (int pass = 0; pass < 16; ++pass) {
+      double deficit = 0;
+      for (const auto& p : pos) deficit = std::max(deficit, want - body_->signed_distance(p, nullptr));
+      if (deficit <= 0) break;
+      for (auto& p : pos) p += nrm * (deficit + 0.002);
+    }
     g->setup.placement = fmt::format("flat at {}", lm_name);
   }
   // Nothing starts inside the body.
@@ -2629,7 +2641,7 @@ ActionResult Compiler::action(const ast::Action& a, ActionContext ctx) {
     case ast::Verb::Fold: {
       // The toga paper's two-step fold: every n-th node of the line is lifted
       // out of the cloth by `lift`, then the whole line is gathered towards its
-      // first node, `step` apart, into an accordion.
+      // first node (or the one `toward` names), `step` apart, into an accordion.
       auto every = expect_quantity(eval(*clause(a, "every")->value, f), Dimension::none(), "`every`", f);
       if (!every) {
         res.ok = false;
@@ -2668,13 +2680,32 @@ ActionResult Compiler::action(const ast::Action& a, ActionContext ctx) {
       Vec3 pend = g->nominal[static_cast<size_t>(line.back())];
       Vec3 dir = (pend - p0).norm() > 0 ? Vec3((pend - p0).normalized()) : Vec3::UnitZ();
       Vec3 nrm = surface_normal(*g->pattern, g->nominal, line[0]);
+      // The folds gather towards the line's first node (the paper's P_0,C),
+      // or, `toward` a landmark, towards the node of the line nearest it:
+      // a line hanging down beside the body is then gathered where the
+      // hands are, not lifted whole to the height of its top.
+      size_t anchor = 0;
+      if (auto* c = clause(a, "toward"); c && c->value) {
+        std::string toward_name;
+        auto lm = expect_landmark(*c->value, f, &toward_name);
+        if (!lm) {
+          res.ok = false;
+          return res;
+        }
+        double best = std::numeric_limits<double>::infinity();
+        for (size_t k = 0; k < line.size(); ++k) {
+          const double d = (g->nominal[static_cast<size_t>(line[k])] - lm->point).norm();
+          if (d < best) best = d, anchor = k;
+        }
+      }
+      const Vec3 p_anchor = g->nominal[static_cast<size_t>(line[anchor])];
       std::map<int, Vec3> lifted, gathered;
       for (size_t k = 0; k < line.size(); ++k) {
         Vec3 p = g->nominal[static_cast<size_t>(line[k])];
         bool moved = k % static_cast<size_t>(k_every) == 0 && k > 0;
         Vec3 lift_off = moved ? Vec3(nrm * lift) : Vec3(Vec3::Zero());
         lifted[line[k]] = p + lift_off;
-        gathered[line[k]] = p0 + dir * (static_cast<double>(k) * step) + lift_off;
+        gathered[line[k]] = p_anchor + dir * ((static_cast<double>(k) - static_cast<double>(anchor)) * step) + lift_off;
       }
       double t1 = start + dur * 0.4;
       // Step 1: lift.

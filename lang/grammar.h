@@ -175,6 +175,7 @@ DRAPE_KEYWORD(flare);
 DRAPE_KEYWORD(width);
 DRAPE_KEYWORD(leaving);
 DRAPE_KEYWORD(between);
+DRAPE_KEYWORD(toward);
 // words that only appear inside a fixed phrase (not reserved)
 DRAPE_KEYWORD(free);
 DRAPE_KEYWORD(legs);
@@ -196,7 +197,8 @@ struct verb_word : sor<kw_place, kw_fold, kw_pleat, kw_slide, kw_wrap, kw_pass, 
 struct verb : verb_word {};
 // A clause that takes a value starts with one of these words.
 struct clause_keyword_word : sor<kw_to, kw_over, kw_at, kw_every, kw_lift, kw_step, kw_along, kw_around, kw_turns,
-                                 kw_by, kw_count, kw_depth, kw_clearance, kw_direction, kw_flare, kw_width> {};
+                                 kw_by, kw_count, kw_depth, kw_clearance, kw_direction, kw_flare, kw_width,
+                                 kw_toward> {};
 struct clause_word : clause_keyword_word {};
 // Reserved words cannot name a value (they may follow a dot: `dhoti.end.to` is
 // fine). The clause words that are plain nouns (`width`, `count`, `depth`,

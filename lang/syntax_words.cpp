@@ -26,7 +26,7 @@ const std::vector<std::string>& clause_words() {
   static const std::vector<std::string> k = {"to",    "over",  "at",        "every",     "lift",  "step",
                                              "along", "around", "turns",    "by",        "count", "depth",
                                              "clearance", "direction", "flare", "width", "leaving", "between",
-                                             "release"};
+                                             "release", "toward"};
   return k;
 }
 
@@ -139,6 +139,7 @@ std::string clause_value_help(std::string_view clause, std::string_view verb) {
       {"every", "fold C every 2"},
       {"lift", "fold C every 2 lift 10 cm"},
       {"step", "fold C every 2 lift 10 cm step 1 cm"},
+      {"toward", "fold C every 2 toward shoulder.left"},
       {"along", "slide C along left_arm"},
       {"around", "wrap lungi.end.left around waist turns 1"},
       {"turns", "wrap lungi.end.left around waist turns 1"},

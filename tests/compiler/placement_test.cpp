@@ -101,6 +101,70 @@ TEST(Placement, AroundTheWaistTheClothStartsUnstretched) {
   EXPECT_EQ(holds, 2);
 }
 
+TEST(Placement, AFlatStartBesideAHangingArmStandsClearOfItAndStaysFlat) {
+  // The toy's left hand hangs 0.445 m out from the middle; 20 cm out from
+  // hip.left (0.15 m) the sheet would pass through the forearm.
+  auto c = compile_text("garment cloth = rectangle(2 m, 1.5 m)\n"
+                        "place cloth at hip.left clearance 20 cm\n"
+                        "settle 1 s\n");
+  ASSERT_TRUE(c.schedule) << c.diagnostics;
+  const auto& p = c.schedule->garments.front().initial_positions;
+  testing::ToyBody toy;
+  double lo = p.front().x(), hi = lo, nearest = 1e9;
+  for (const auto& q : p) {
+    lo = std::min(lo, q.x());
+    hi = std::max(hi, q.x());
+    nearest = std::min(nearest, toy.signed_distance(q, nullptr));
+  }
+  // Flat (one plane across the hip's normal), and clear of the hand.
+  EXPECT_LT(hi - lo, 1e-9) << "the sheet was creased round the arm";
+  EXPECT_GT(lo, 0.445) << "the sheet did not stand out past the hand";
+  EXPECT_GT(nearest, 0.0);
+  // Where nothing reaches through it, the clearance is what was asked for.
+  auto free = compile_text("garment cloth = rectangle(2 m, 0.5 m)\n"
+                           "place cloth at waist.front clearance 20 cm\n"
+                           "settle 1 s\n");
+  ASSERT_TRUE(free.schedule) << free.diagnostics;
+  for (const auto& q : free.schedule->garments.front().initial_positions) EXPECT_NEAR(q.z(), 0.35, 1e-9);
+}
+
+TEST(Placement, AFoldGathersTowardsItsFirstNodeOrTheNodeNearestALandmark) {
+  // The toy toga (3 m x 1.5 m) hangs beside the hip with line C down it,
+  // its top at 1.52 m; the toy's left shoulder is at 1.48 m, its hip at 0.92 m.
+  // The heights the gathered line spans (lowest, highest).
+  auto gathered = [](const std::string& fold) {
+    auto c = compile_text("garment toga = toga_pattern(diameter: 6 m, fraction: 2 / 5)\n"
+                          "select C = toga.line_c\n"
+                          "place C at hip.left clearance 40 cm\n" +
+                          fold + "\nsettle 1 s\n");
+    EXPECT_TRUE(c.schedule) << c.diagnostics;
+    if (!c.schedule) return std::pair<double, double>{0, 0};
+    auto folds = tracks_of(*c.schedule, "fold");
+    EXPECT_EQ(folds.size(), 2u);
+    // The gather is the second step.
+    const sched::Track& gather = *folds.back();
+    double lo = 1e9, hi = -1e9;
+    for (const auto& o : gather.target_offsets) {
+      lo = std::min(lo, gather.waypoints.back().y() + o.y());
+      hi = std::max(hi, gather.waypoints.back().y() + o.y());
+    }
+    return std::pair<double, double>{lo, hi};
+  };
+  const auto [top_lo, top_hi] = gathered("fold C every 2 over 2 s");
+  const auto [hip_lo, hip_hi] = gathered("fold C every 2 toward hip.left over 2 s");
+  EXPECT_NEAR(top_hi, 1.52, 0.02) << "the paper's fold gathers towards C's first node, at the top";
+  EXPECT_LT(hip_lo, 0.92 + 0.06) << "`toward hip.left` gathers round the node of C nearest the hip";
+  EXPECT_GT(hip_hi, 0.92 - 0.06) << "`toward hip.left` gathers round the node of C nearest the hip";
+  // Either way the folds lie `step` (1 cm) apart: a line of 16 nodes spans 15 cm.
+  EXPECT_LT(top_hi - top_lo, 0.16);
+  EXPECT_LT(hip_hi - hip_lo, 0.16);
+  // `toward` needs a landmark.
+  auto bad = compile_text("garment toga = toga_pattern(diameter: 6 m, fraction: 2 / 5)\n"
+                          "select C = toga.line_c\nplace C at hip.left\nfold C every 2 toward 3 s\n");
+  EXPECT_FALSE(bad.schedule);
+  EXPECT_NE(bad.diagnostics.find("landmark"), std::string::npos) << bad.diagnostics;
+}
+
 TEST(Placement, AClothDeeperThanTheWaistIsHighWarnsOfThePile) {
   auto c = compile_text(
       "garment sari = rectangle(3 m, 1.2 m)\n"
