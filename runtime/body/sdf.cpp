@@ -42,12 +42,16 @@ struct SdfPseudoNormals {
         double c = e1.normalized().dot(e2.normalized());
         double angle = std::acos(std::clamp(c, -1.0, 1.0));
         if (std::isfinite(angle)) vertex[t[k]] += angle * face[i];
-        edge_sum[key(t[k], t[(k + 1) % 3])] += face[i];
+        // try_emplace with an explicit zero: Eigen's default-constructed
+        // vector (what operator[] would insert) is uninitialised, and the
+        // edges' pseudo-normals, so the distance field's sign near the
+        // body's edges, came out of whatever the heap held.
+        edge_sum.try_emplace(key(t[k], t[(k + 1) % 3]), Eigen::Vector3d::Zero()).first->second += face[i];
       }
     }
     for (int i = 0; i < nt; ++i) {
       const auto& t = m.triangles[i];
-      for (int k = 0; k < 3; ++k) edge[3 * i + k] = edge_sum[key(t[k], t[(k + 1) % 3])];
+      for (int k = 0; k < 3; ++k) edge[3 * i + k] = edge_sum.at(key(t[k], t[(k + 1) % 3]));
     }
   }
 

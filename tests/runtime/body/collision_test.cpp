@@ -5,6 +5,9 @@
 #include <gtest/gtest.h>
 
 #include "runtime/body/body_library.h"
+#include "runtime/body/bvh.h"
+#include "runtime/body/mesh_ops.h"
+#include "runtime/body/sdf.h"
 #include "tests/runtime/body/body_fixture.h"
 
 namespace drape::runtime {
@@ -73,6 +76,52 @@ TEST(CollisionTest, DefaultBodySignsAndAccuracy) {
     }
   }
   EXPECT_LE(b->field().fine_spacing(), 0.0031);
+}
+
+// The field's sign beside an edge or a corner comes from the mesh alone:
+// the edges' pseudo-normals were summed into vectors the hash map had left
+// uninitialised, so the sign near edges (and every run touching them)
+// depended on what the heap held before. Here the heap holds large numbers
+// in blocks the size of the map's nodes when the field is built.
+TEST(CollisionTest, SignsBesideEdgesAndCornersDoNotDependOnTheHeap) {
+  {
+    std::vector<double*> blocks;
+    for (int i = 0; i < 20000; ++i) {
+      blocks.push_back(new double[5]);
+      for (int k = 0; k < 5; ++k) blocks.back()[k] = 1e30 * (k % 2 ? -1 : 1);
+    }
+    for (double* b : blocks) delete[] b;
+  }
+  // A 20 cm cube round the origin, its faces counter-clockwise from outside.
+  TriMesh cube;
+  for (int i = 0; i < 8; ++i) cube.vertices.emplace_back(i & 1 ? 0.1 : -0.1, i & 2 ? 0.1 : -0.1, i & 4 ? 0.1 : -0.1);
+  const int quads[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
+  for (const auto& q : quads) {
+    cube.triangles.push_back({q[0], q[1], q[2]});
+    cube.triangles.push_back({q[0], q[2], q[3]});
+  }
+  TriangleBvh bvh(cube.vertices, cube.triangles);
+  SdfOptions opt;
+  opt.lazy = false;
+  opt.threads = 1;
+  SparseSdf field(cube, bvh, opt);
+  int checked = 0;
+  // Out from the middle of each of the 12 edges and each of the 8 corners,
+  // 1 to 2 cm (where the closest point of the cube is on that edge or corner).
+  for (int ix = -1; ix <= 1; ++ix)
+    for (int iy = -1; iy <= 1; ++iy)
+      for (int iz = -1; iz <= 1; ++iz) {
+        const int zeros = (ix == 0) + (iy == 0) + (iz == 0);
+        if (zeros > 1) continue;  // a face or the centre
+        const Vec3 dir = Vec3(ix, iy, iz).normalized();
+        const Vec3 on = 0.1 * Vec3(ix, iy, iz);
+        for (double out : {0.01, 0.02}) {
+          EXPECT_NEAR(field.distance(on + out * dir, nullptr), out, 0.004) << "outside " << ix << iy << iz;
+          EXPECT_LT(field.distance(on - out * dir, nullptr), 0.0) << "inside " << ix << iy << iz;
+          ++checked;
+        }
+      }
+  EXPECT_EQ(checked, 40);
 }
 
 TEST(CollisionTest, FarPointsArePositiveWithOutwardNormal) {
