@@ -67,6 +67,45 @@ std::shared_ptr<const sched::Track> join_path(const sched::Track& tr, const Eige
   return joined;
 }
 
+// The leg from where a small set of nodes is (a corner, a node the hand
+// takes) to where the compiler's path for it begins, kept `clearance` out
+// of the body. The compiler plans a path from where it thinks the nodes
+// are, and knows that only for nodes its own statements moved: the straight
+// leg from where the cloth has really carried them is one it never saw, and
+// can run through the body (the toga's P_S was dragged through the left
+// shoulder). Null when the leg is short or already clear. A set wider than
+// `kApproachSpread` (a band round the waist, whose centre is in the body by
+// design) keeps its path as it is.
+constexpr double kApproachClearance = 0.04, kApproachSpread = 0.15, kApproachStep = 0.03;
+std::shared_ptr<const sched::Track> approach_clear_of(const Collider& body, const sched::Track& path,
+                                                       const Eigen::Vector3d& from,
+                                                       const std::vector<Eigen::Vector3d>& spread) {
+  if (!path.from_current || path.waypoints.empty() || path.lay) return nullptr;
+  for (const auto& o : spread)
+    if (o.norm() > kApproachSpread) return nullptr;
+  const Eigen::Vector3d to = path.waypoints.front();
+  const double length = (to - from).norm();
+  if (length < 2 * kApproachStep) return nullptr;
+  const int n = std::min(200, static_cast<int>(std::ceil(length / kApproachStep)));
+  std::vector<Eigen::Vector3d> leg;
+  bool moved = false;
+  for (int k = 1; k < n; ++k) {
+    Eigen::Vector3d p = from + (to - from) * (static_cast<double>(k) / n);
+    for (int pass = 0; pass < 4; ++pass) {
+      Eigen::Vector3d nrm;
+      const double d = body.distance(p, &nrm);
+      if (d >= kApproachClearance || nrm.squaredNorm() < 0.25) break;
+      p += (kApproachClearance - d) * nrm.normalized();
+      moved = true;
+    }
+    leg.push_back(p);
+  }
+  if (!moved) return nullptr;
+  auto out = std::make_shared<sched::Track>(path);
+  out->waypoints.insert(out->waypoints.begin(), leg.begin(), leg.end());
+  return out;
+}
+
 // How much of the difference between where a lay's nodes were and where the
 // lay starts is left at progress s: gone by a quarter of the way.
 double lay_blend(double s) {
@@ -323,6 +362,7 @@ bool Play(const sched::Schedule& schedule, const Collider& body, PatternSource& 
         for (int n : tr.nodes) lt.captured.push_back(pos[lt.offset + static_cast<size_t>(n)] - lt.start_centre);
         if (!tr.from_current && !tr.waypoints.empty()) lt.start_centre = tr.waypoints.front();
         lt.joined = join_path(tr, lt.start_centre, kJoinMargin);
+        if (auto clear = approach_clear_of(body, lt.joined ? *lt.joined : tr, lt.start_centre, lt.captured)) lt.joined = clear;
         if (tr.lay) {
           lt.lay = std::make_shared<const sched::LayPath>(*tr.lay);
           // The end is held out straight at some angle from the spiral's

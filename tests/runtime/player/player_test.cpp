@@ -137,6 +137,60 @@ TEST(Player, NodesJoinAPathWhereItPassesNearestThem) {
   EXPECT_LT(where_x, -0.2) << "it rose first, through the first point, before going across";
 }
 
+// The leg from where the nodes really are to where the compiler's path
+// begins is one the compiler never saw: a corner carried to a point on the
+// far side of a ball goes round the ball, not through it (the toga's P_S was
+// dragged through the left shoulder on its way to the right one).
+TEST(Player, ACornerTakenToAPlannedPathGoesRoundTheBodyNotThroughIt) {
+  sched::Schedule s = flat_cloth(1.0);
+  sched::Track t = drive(s, "corner.top_left", "pin", 0.2, 1.2);
+  // The corner is at (-0.3, 1.0, -0.3); the path begins 60 cm behind it,
+  // past a ball of 10 cm radius.
+  const Eigen::Vector3d target(-0.3, 1.0, -0.9), centre(-0.3, 1.0, -0.6);
+  t.waypoints = {target};
+  s.tracks.push_back(t);
+  s.duration = 1.6;
+  Sphere ball(centre, 0.1);
+  PatternLibrary lib;
+  DrapeResult r;
+  std::string err;
+  PlayOptions po;
+  po.threads = 1;
+  po.record_fps = 60;
+  ASSERT_TRUE(Play(s, ball, lib, po, &r, &err)) << err;
+  double nearest = 1e9;
+  for (const auto& frame : r.garments[0].frames)
+    nearest = std::min(nearest, (frame[static_cast<size_t>(t.nodes[0])] - centre).norm());
+  EXPECT_GT(nearest, 0.1 + 0.02) << "the corner went through the ball";
+  const auto& p = r.garments[0].positions[static_cast<size_t>(t.nodes[0])];
+  EXPECT_NEAR((p - target).norm(), 0.0, 1e-3) << "and it still ends where the path begins";
+  // A whole edge (a set wider than a hand) keeps its straight path.
+  sched::Schedule s2 = flat_cloth(1.0);
+  sched::Track t2 = drive(s2, "edge.top", "pin", 0.2, 1.2);
+  t2.waypoints = {Eigen::Vector3d(0.0, 1.0, -0.9)};
+  s2.tracks.push_back(t2);
+  s2.duration = 1.6;
+  Sphere ball2(Eigen::Vector3d(0.0, 1.0, -0.6), 0.05);
+  DrapeResult r2;
+  ASSERT_TRUE(Play(s2, ball2, lib, po, &r2, &err)) << err;
+  // Its centre goes straight from where the edge was when the track began
+  // (it fell for 0.2 s before) to where the path begins.
+  const auto& frames = r2.garments[0].frames;
+  auto centre_of = [&](size_t f) {
+    Eigen::Vector3d c = Eigen::Vector3d::Zero();
+    for (int n : t2.nodes) c += frames[f][static_cast<size_t>(n)];
+    return Eigen::Vector3d(c / static_cast<double>(t2.nodes.size()));
+  };
+  ASSERT_GT(frames.size(), 80u);
+  const Eigen::Vector3d from = centre_of(12), to(0.0, 1.0, -0.9), along = (to - from).normalized();
+  double centre_off_line = 0;
+  for (size_t f = 13; f <= 72; ++f) {
+    const Eigen::Vector3d d = centre_of(f) - from;
+    centre_off_line = std::max(centre_off_line, (d - d.dot(along) * along).norm());
+  }
+  EXPECT_LT(centre_off_line, 0.01);
+}
+
 TEST(Player, ReleasedNodesFall) {
   sched::Schedule s = flat_cloth(1.0);
   sched::Track t = drive(s, "edge.top", "pin", 0, 0.1);
