@@ -41,13 +41,6 @@ struct LiveTrack {
   // track that cannot go on waits until it is released, and is reported.
   double lag = 0;
   bool reported_lag = false;
-  // How taut the cloth was at the held nodes when the track began: the
-  // weight a grip already carries (a heavy toga hanging from a gathered
-  // line) is not a pull the hands make.
-  double start_strain = 0;
-  // Past this strain at the held nodes the hands wait: the garment's own
-  // yield, or what the grip already carried at the start and a little more.
-  double yield = 0;
   // A lay: its spiral, and how far each node was at the start from where
   // the lay begins (faded out as the laying gets going).
   std::shared_ptr<const sched::LayPath> lay;
@@ -368,8 +361,6 @@ bool Play(const sched::Schedule& schedule, const Collider& body, PatternSource& 
         lt.start_centre /= static_cast<double>(tr.nodes.size());
         for (int n : tr.nodes) lt.captured.push_back(pos[lt.offset + static_cast<size_t>(n)] - lt.start_centre);
         if (!tr.from_current && !tr.waypoints.empty()) lt.start_centre = tr.waypoints.front();
-        lt.start_strain = held_strain(lt);
-        lt.yield = std::max(yield_strain, lt.start_strain + 2 * mat.strain_limit);
         lt.joined = join_path(tr, lt.start_centre, kJoinMargin);
         if (auto clear = approach_clear_of(body, lt.joined ? *lt.joined : tr, lt.start_centre, lt.captured)) lt.joined = clear;
         if (tr.lay) {
@@ -410,7 +401,7 @@ bool Play(const sched::Schedule& schedule, const Collider& body, PatternSource& 
       }
       const double te0 = std::max(t0, tr.start) - lt.lag;
       if (tr.verb != "place" && te0 < tr.end &&
-          held_strain(lt) > lt.yield) {
+          held_strain(lt) > yield_strain) {
         lt.lag += t1 - std::max(t0, tr.start);
       }
       const double te1 = t1 - lt.lag;
@@ -419,7 +410,7 @@ bool Play(const sched::Schedule& schedule, const Collider& body, PatternSource& 
         r.problems.push_back({tr.id, tr.source,
                               fmt::format("`{}` waited {:.1f} s in all where the cloth was taut (the hands gave rather "
                                           "than stretch it more than {:.0f}%): give it more cloth or more time",
-                                          tr.verb, lt.lag, lt.yield * 100)});
+                                          tr.verb, lt.lag, yield_strain * 100)});
       }
       targets_at(lt, te0, &a);
       targets_at(lt, te1, &b);
@@ -445,7 +436,7 @@ bool Play(const sched::Schedule& schedule, const Collider& body, PatternSource& 
           worst = std::max(worst, (pos[lt.offset + static_cast<size_t>(tr.nodes[i])] - b[i]).norm());
         double strain = 0;
         for (int n : tr.nodes) strain = std::max(strain, strain_at(lt.offset + static_cast<size_t>(n)));
-        if (strain > lt.yield) {
+        if (strain > yield_strain) {
           r.problems.push_back({tr.id, tr.source,
                                 fmt::format("`{}` pulls the cloth {:.0f}% long where it holds it (the limit is {:.0f}%): "
                                             "the target is farther than the cloth can reach",
@@ -520,7 +511,7 @@ bool Play(const sched::Schedule& schedule, const Collider& body, PatternSource& 
     r.problems.push_back({tr.id, tr.source,
                           fmt::format("`{}` stopped short: the hands waited {:.1f} s rather than stretch the cloth more "
                                       "than {:.0f}%, and the target is farther than the cloth can reach",
-                                      tr.verb, lt.lag, lt.yield * 100)});
+                                      tr.verb, lt.lag, yield_strain * 100)});
   }
 
   // Gather the result per garment, with the strain settled within its limit.

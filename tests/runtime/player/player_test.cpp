@@ -340,37 +340,6 @@ TEST(Player, HandsGiveRatherThanStretchTheCloth) {
   EXPECT_TRUE(told) << "the report says the pull stopped short";
 }
 
-// What a grip already carries is not a pull: cloth held taut between two
-// hands (or a heavy cloth hanging from a gathered line: the toga's line C
-// carried the toga on eight nodes, strained past what stops a pulling hand
-// before it moved, and never slid up the arm) can still be carried where
-// the motion does not pull it tighter.
-TEST(Player, ClothAlreadyTautAtTheHandsIsStillCarried) {
-  sched::Schedule s = flat_cloth(1.0);
-  // Held 15 % longer than it is across, between its left and right edges.
-  for (auto& p : s.garments[0].initial_positions) p.x() *= 1.15;
-  sched::Track left = drive(s, "edge.left", "place", 0, 0);
-  s.tracks.push_back(left);
-  // The right hand carries its edge 10 cm up, and in by as much as keeps
-  // the cloth no tighter.
-  sched::Track carry = drive(s, "edge.right", "pin", 0.0, 1.0);
-  carry.source = {"taut.drape", 4, 1, "move ..."};
-  const double across = 0.6 * 1.15;
-  const Eigen::Vector3d target(-0.3 * 1.15 + std::sqrt(across * across - 0.1 * 0.1), 1.1, 0.0);
-  carry.waypoints = {target};
-  s.tracks.push_back(carry);
-  s.duration = 1.2;
-  DrapeResult r;
-  PlayOptions po;
-  po.threads = 1;
-  ASSERT_TRUE(play_in_air(s, &r, po));
-  Eigen::Vector3d c = Eigen::Vector3d::Zero();
-  for (int n : carry.nodes) c += r.garments[0].positions[static_cast<size_t>(n)];
-  c /= static_cast<double>(carry.nodes.size());
-  EXPECT_LT((c - target).norm(), 0.01) << "the hand waited, though it pulled no tighter";
-  for (const auto& pr : r.problems) EXPECT_EQ(pr.message.find("hands waited"), std::string::npos) << pr.message;
-}
-
 TEST(Player, SameInputsGiveIdenticalOutput) {
   sched::Schedule s = flat_cloth(0.55);
   s.duration = 0.8;
