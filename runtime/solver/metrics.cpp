@@ -45,28 +45,36 @@ StrainStats edge_strain_stats(const std::vector<Eigen::Vector2d>& rest_uv, const
 
 namespace {
 
-// Sign of the volume of tetrahedron (a, b, c, d): +1, −1 or 0. A volume
-// within rounding of zero (under 1e-12 of the product of the three edges
-// from a) is 0: without that, triangles lying flat in one tilted plane
-// (a sheet as it is first put down) got random signs from rounding and were
-// counted as crossing.
-int orient(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d) {
-  const Vec3 ab = b - a, ac = c - a, ad = d - a;
-  const double v = ab.cross(ac).dot(ad);
-  const double scale = std::sqrt(ab.squaredNorm() * ac.squaredNorm() * ad.squaredNorm());
-  if (std::abs(v) <= 1e-12 * scale) return 0;
-  return (v > 0) - (v < 0);
-}
-
-// Segment pq crosses triangle abc (including touching its boundary), for a
-// segment not lying in the triangle's plane.
+// Segment pq crosses triangle abc (touching its boundary counts), for a
+// segment that passes through the triangle's plane. Both ends within 1e-9 of
+// the triangle's size of that plane are a segment lying in it, which is not
+// counted: cloth lying flat is not cloth passing through itself. Without
+// that, a sheet sagging by nanometres (a flat sheet a moment after it is let
+// go) had pairs of triangles a centimetre apart counted as crossing: with
+// all six points in one plane within rounding, the orientation of the
+// segment's line against each edge was zero, and three zeros read as "inside".
+//
+// The test is on distances, not on signs of volumes with one tolerance:
+// the ends' signed distances to the plane say where the segment meets it,
+// and that point is inside the triangle when it is on the inner side of
+// each edge (within the same 1e-9 of the triangle's size).
 bool segment_crosses(const Vec3& p, const Vec3& q, const Vec3& a, const Vec3& b, const Vec3& c) {
-  const int sp = orient(a, b, c, p), sq = orient(a, b, c, q);
-  if (sp == 0 && sq == 0) return false;  // coplanar: not counted
-  if (sp == sq) return false;
-  const int s1 = orient(p, q, a, b), s2 = orient(p, q, b, c), s3 = orient(p, q, c, a);
-  const bool has_pos = s1 > 0 || s2 > 0 || s3 > 0, has_neg = s1 < 0 || s2 < 0 || s3 < 0;
-  return !(has_pos && has_neg);
+  const Vec3 n_raw = (b - a).cross(c - a);
+  const double n_len = n_raw.norm();
+  const double size = std::max({(b - a).norm(), (c - b).norm(), (a - c).norm()});
+  if (!(n_len > 1e-12 * size * size)) return false;  // a degenerate (or not finite) triangle
+  const Vec3 n = n_raw / n_len;
+  const double eps = 1e-9 * size;
+  const double dp = (p - a).dot(n), dq = (q - a).dot(n);
+  if (std::abs(dp) <= eps && std::abs(dq) <= eps) return false;  // in the plane
+  if ((dp > eps && dq > eps) || (dp < -eps && dq < -eps)) return false;  // one side
+  if (dp == dq) return false;
+  const Vec3 meet = p + (dp / (dp - dq)) * (q - p);
+  // Distance of the meeting point inside each edge (positive: inside).
+  const double in_ab = n.cross(b - a).normalized().dot(meet - a);
+  const double in_bc = n.cross(c - b).normalized().dot(meet - b);
+  const double in_ca = n.cross(a - c).normalized().dot(meet - c);
+  return in_ab >= -eps && in_bc >= -eps && in_ca >= -eps;
 }
 
 }  // namespace

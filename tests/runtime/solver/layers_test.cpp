@@ -173,6 +173,29 @@ TEST(CrossingCount, AFlatSheetInATiltedPlaneHasNoneAndAFoldThroughItDoes) {
   }
 }
 
+// A sheet sagging by a hair (a flat sheet a moment after it is let go, its
+// heights differing by far less than a micrometre) has no crossings: all
+// its points lie in one plane within rounding, which once read as pairs of
+// triangles a centimetre apart passing through each other (76 pairs in the
+// 128 x 128 bench's first frame). A triangle piercing another still counts,
+// and one lying in the other's plane beside it does not.
+TEST(CrossingCount, ASheetSaggingByAHairHasNone) {
+  std::mt19937 rng(5);
+  for (double sag : {1e-13, 1e-11, 1e-9, 1e-7}) {
+    std::uniform_real_distribution<double> hair(-sag, sag);
+    ClothMesh sheet = test::make_sheet(65, 65, 1.5, 1.5, Vector3d(-0.75, 0.9, -0.75), Vector3d::UnitX(), Vector3d::UnitZ());
+    for (auto& p : sheet.positions) p.y() += hair(rng) - 0.5 * sag * (p.x() * p.x() + p.z() * p.z());
+    EXPECT_EQ(count_self_intersections(sheet.positions, sheet.triangles), 0) << "sag " << sag;
+  }
+  const Vector3d a(0, 0, 0), b(0.01, 0, 0), c(0, 0, 0.01);
+  EXPECT_TRUE(triangles_intersect(a, b, c, Vector3d(0.002, -0.005, 0.002), Vector3d(0.003, 0.005, 0.002),
+                                  Vector3d(0.02, 0.005, 0.02)));
+  EXPECT_FALSE(triangles_intersect(a, b, c, Vector3d(0.002, 0.0001, 0.002), Vector3d(0.003, 0.005, 0.002),
+                                   Vector3d(0.02, 0.005, 0.02)));
+  EXPECT_FALSE(triangles_intersect(a, b, c, Vector3d(0.011, 1e-15, 0.011), Vector3d(0.02, -1e-15, 0.011),
+                                   Vector3d(0.011, 1e-15, 0.02)));
+}
+
 }  // namespace
 }  // namespace drape::runtime
 
