@@ -349,6 +349,8 @@ constexpr double kMaxTurnedGrip = 0.5;
 // The widest grip a lift gathers into the hand (m); a wider one (a whole hem)
 // is raised as it lies.
 constexpr double kMaxGatheredLift = 0.5;
+// How far under a ring a hem lifted to it ends (m).
+constexpr double kHemBelowRing = 0.04;
 
 // A hold: nodes kept where they are (a place, what a wrap keeps at the
 // waist), as opposed to a track that moves them.
@@ -2323,8 +2325,16 @@ ActionResult Compiler::action(const ast::Action& a, ActionContext ctx) {
   };
   // Each node to the ring at its own bearing, `out` beyond it, a wound
   // hem's layers kept in order (turned over when it is folded up).
-  auto onto_ring = [&](const Landmark& ring, double out, bool folded_up, double max_length) {
-    return paths::onto_ring(ring, start_pos, out, std::max(3 * thick, 0.01), folded_up, max_length);
+  auto onto_ring = [&](const Landmark& ring, double out, bool folded_up, double max_length,
+                       std::vector<int>* ranks = nullptr) {
+    // The garment's other cloth within 10 cm of the ring's height, where the
+    // compiler expects it: the nodes go round outside it.
+    std::vector<char> moving(g->nominal.size(), 0);
+    for (int nd : subject->nodes) moving[static_cast<size_t>(nd)] = 1;
+    std::vector<Vec3> around;
+    for (size_t i = 0; i < g->nominal.size(); ++i)
+      if (!moving[i] && std::abs(g->nominal[i].y() - ring.ring_center.y()) < 0.10) around.push_back(g->nominal[i]);
+    return paths::onto_ring(ring, start_pos, out, std::max(3 * thick, 0.01), folded_up, max_length, around, ranks);
   };
   // How long the subject's nodes, in order, are in the flat cloth.
   auto rest_length = [&]() {
@@ -2348,29 +2358,109 @@ ActionResult Compiler::action(const ast::Action& a, ActionContext ctx) {
   // Plays a move onto a ring as two tracks: out and half-way up first, so
   // that the nodes come up outside the cloth hanging below the ring, then
   // onto it. Returns the ring targets.
+  // Plays a hem folded up to a ring: up and out beside the cloth to
+  // half-way first, then onto the ring, round outside the cloth there.
+  // Returns the ring targets.
   auto ring_move = [&](const Landmark& ring, double out, double bulge) {
     // The hem goes round outside the cloth there, so round a larger ring
     // than the cloth above it: no longer than it is (with a little slack),
     // or the hands would stretch it (the lungi's hem is as long as its top).
     const double max_length = 0.95 * rest_length();
-    const std::vector<Vec3> to = onto_ring(ring, out, true, max_length);
-    const double t_mid = start + 0.5 * dur;
-    sched::Track first = t;
-    first.end = t_mid;
-    first.release = sched::kForever;
+    // It ends a little under the ring: a cloth whose top is at the ring
+    // (a lungi's) would have no length left for the bend of its fold.
+    Landmark end_ring = ring;
+    end_ring.ring_center.y() -= kHemBelowRing;
+    std::vector<int> rank;
+    std::vector<Vec3> to = onto_ring(end_ring, out, true, max_length, &rank);
+    const size_t n = start_pos.size();
+    // A turn folded up round the bend of the turn inside it at the ring
+    // (the stack turned over) takes more cloth round that bend: its hem
+    // comes up that much less far, or the hands would stretch it there.
+    const double layer_gap = std::max(3 * thick, 0.01);
+    auto round_the_bends = [&](std::vector<Vec3>* points) {
+      for (size_t k = 0; k < n; ++k) (*points)[k].y() -= std::numbers::pi * layer_gap * rank[k];
+    };
+    round_the_bends(&to);
     // Half-way it stands out from the cloth hanging there, as the hands
-    // hold it off the cloth while they bring it up. (A smaller bulge, to
-    // keep the hem as long as it is there, let the lungi's hem come higher
-    // but caught it in the cloth: 6 700 crossings and 6 times the time.)
-    std::vector<Vec3> mid;
-    for (size_t k = 0; k < to.size(); ++k) {
-      Vec3 radial = to[k] - ring.ring_center;
-      radial.y() = 0;
-      mid.push_back(0.5 * (start_pos[k] + to[k]) + radial.normalized() * bulge);
+    // hold it off the cloth while they bring it up: round a ring at that
+    // height, `bulge` outside the cloth there, and no longer than the hem
+    // either. (Half-way between start and end pushed out by the bulge, the
+    // lungi's hem was to be 2.38 m round for its 2 m, and the hands waited
+    // with it taut a quarter of the way up.)
+    double hem_height = 0;
+    for (const auto& p : start_pos) hem_height += p.y();
+    hem_height /= static_cast<double>(std::max<size_t>(n, 1));
+    Landmark mid_ring = ring;
+    mid_ring.ring_center.y() = 0.5 * (hem_height + ring.ring_center.y());
+    std::vector<Vec3> mid = onto_ring(mid_ring, out + bulge, true, max_length);
+    round_the_bends(&mid);
+    // A hem wound more than once round has turns hanging one over another,
+    // as long as each other from the top. Folded up, the stack turns over:
+    // the turn inside comes up outermost, round the bend of the turn over
+    // it. So the turn outside goes first, straight up by `kFirstRise`,
+    // which lifts its fold half that off the ground; the turn inside then
+    // passes out under that fold, drawn together towards where it stops
+    // being covered (further out, the same cloth spans a smaller angle), and
+    // only then do both come up. (Brought up together, the lungi's inner
+    // turn came up through the outer one and the cloth blew up.)
+    const std::vector<double> under = paths::under_another_turn(ring, start_pos, 0.5);
+    std::vector<std::pair<double, std::vector<Vec3>>> stages;  // (end time, targets)
+    if (std::any_of(under.begin(), under.end(), [](double w) { return w > 0.0; })) {
+      constexpr double kFirstRise = 0.10;
+      std::vector<double> bearing(n), radius(n);
+      for (size_t k = 0; k < n; ++k) {
+        const Vec3 d = start_pos[k] - ring.ring_center;
+        radius[k] = std::hypot(d.x(), d.z());
+        bearing[k] = std::atan2(d.x(), d.z());
+      }
+      std::vector<Vec3> first(n), second(n);
+      std::vector<double> pushed(n);
+      for (size_t k = 0; k < n; ++k) {
+        first[k] = start_pos[k] + (1.0 - under[k]) * Vec3(0, kFirstRise, 0);
+        double outermost = radius[k];
+        for (size_t j = 0; j < n; ++j)
+          if (std::abs(std::remainder(bearing[j] - bearing[k], 2 * std::numbers::pi)) < 15.0 * std::numbers::pi / 180.0)
+            outermost = std::max(outermost, radius[j]);
+        pushed[k] = radius[k] + under[k] * (outermost - radius[k] + 2 * layer_gap);
+      }
+      // Bearings drawn together: walking away from each uncovered node into
+      // the covered ones, each step turns by the angle it turned before,
+      // times the old radius over the new.
+      std::vector<double> drawn = bearing;
+      auto walk = [&](size_t from, int dir) {
+        for (size_t k = from; k < n && (k > 0 || dir > 0);) {
+          const size_t next = static_cast<size_t>(static_cast<long>(k) + dir);
+          if (next >= n || under[next] <= 0.0) break;
+          const double turn = std::remainder(bearing[next] - bearing[k], 2 * std::numbers::pi);
+          drawn[next] = drawn[k] + turn * 0.5 * (radius[k] + radius[next]) / (0.5 * (pushed[k] + pushed[next]));
+          k = next;
+        }
+      };
+      for (size_t k = 0; k < n; ++k)
+        if (under[k] <= 0.0) {
+          walk(k, +1);
+          walk(k, -1);
+        }
+      for (size_t k = 0; k < n; ++k)
+        second[k] = Vec3(ring.ring_center.x() + pushed[k] * std::sin(drawn[k]), first[k].y(),
+                         ring.ring_center.z() + pushed[k] * std::cos(drawn[k]));
+      stages.push_back({start + 0.15 * dur, first});
+      stages.push_back({start + 0.3 * dur, second});
+      stages.push_back({start + 0.65 * dur, mid});
+    } else {
+      stages.push_back({start + 0.5 * dur, mid});
     }
-    drive_to(&first, mid);
-    add_track(first, f, a.span);
-    t.start = t_mid + 1e-6;
+    double from_time = start;
+    for (const auto& [until, points] : stages) {
+      sched::Track stage = t;
+      stage.start = from_time;
+      stage.end = until;
+      stage.release = sched::kForever;
+      drive_to(&stage, points);
+      add_track(stage, f, a.span);
+      from_time = until + 1e-6;
+    }
+    t.start = from_time;
     drive_to(&t, to);
     return to;
   };

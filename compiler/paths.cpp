@@ -1,13 +1,16 @@
 #include "compiler/paths.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 namespace drape::compiler::paths {
 
 std::vector<Vec3> onto_ring(const Landmark& ring, const std::vector<Vec3>& points, double out, double layer_gap,
-                            bool folded_up, double max_length) {
+                            bool folded_up, double max_length, const std::vector<Vec3>& around,
+                            std::vector<int>* ranks) {
   const size_t n = points.size();
   std::vector<Vec3> dir(n);
   std::vector<double> bearing(n), radius(n);
@@ -44,6 +47,34 @@ std::vector<Vec3> onto_ring(const Landmark& ring, const std::vector<Vec3>& point
                     : mean_r[static_cast<size_t>(m)] < mean_r[static_cast<size_t>(l)])
         ++rank[static_cast<size_t>(l)];
   const double rx = std::max(ring.ring_radius_x, 1e-3), rz = std::max(ring.ring_radius_z, 1e-3);
+  // How far the cloth already round the ring stands out at each bearing, in
+  // 10-degree sectors: the most any of its points stands beyond the ring's
+  // ellipse in that sector or the two beside it.
+  constexpr int kSectors = 36;
+  std::array<double, kSectors> stands_off{};
+  auto sector_of = [&](double a) {
+    const double turn = a / (2 * std::numbers::pi) + 0.5;  // atan2 range to [0, 1]
+    return std::clamp(static_cast<int>(std::floor((turn - std::floor(turn)) * kSectors)), 0, kSectors - 1);
+  };
+  auto ellipse_radius = [&](const Vec3& d) {
+    return 1.0 / std::sqrt((d.x() / rx) * (d.x() / rx) + (d.z() / rz) * (d.z() / rz));
+  };
+  {
+    std::array<double, kSectors> own{};
+    for (const Vec3& q : around) {
+      Vec3 d = q - ring.ring_center;
+      d.y() = 0;
+      const double r = d.norm();
+      if (!(r > 1e-9)) continue;
+      d /= r;
+      const int s = sector_of(std::atan2(d.x(), d.z()));
+      own[static_cast<size_t>(s)] = std::max(own[static_cast<size_t>(s)], r - ellipse_radius(d));
+    }
+    for (int s = 0; s < kSectors; ++s)
+      stands_off[static_cast<size_t>(s)] =
+          std::max({own[static_cast<size_t>(s)], own[static_cast<size_t>((s + 1) % kSectors)],
+                    own[static_cast<size_t>((s + kSectors - 1) % kSectors)]});
+  }
   double mean_turned = 0;
   for (double a : turned) mean_turned += a;
   if (n) mean_turned /= static_cast<double>(n);
@@ -55,11 +86,15 @@ std::vector<Vec3> onto_ring(const Landmark& ring, const std::vector<Vec3>& point
     for (size_t k = 0; k < n; ++k) {
       const double a = bearing[0] + mean_turned + squeeze * (turned[k] - mean_turned);
       const Vec3 d(std::sin(a), 0.0, std::cos(a));
-      const double r = 1.0 / std::sqrt((d.x() / rx) * (d.x() / rx) + (d.z() / rz) * (d.z() / rz));
+      const double r = ellipse_radius(d) + stands_off[static_cast<size_t>(sector_of(a))];
       to.push_back(ring.ring_center + d * (r + out + layer_gap * rank[static_cast<size_t>(layer[k])]));
     }
     return to;
   };
+  if (ranks) {
+    ranks->resize(n);
+    for (size_t k = 0; k < n; ++k) (*ranks)[k] = rank[static_cast<size_t>(layer[k])];
+  }
   std::vector<Vec3> to = place(1.0);
   if (max_length > 0.0) {
     // An edge as long as the ring round it cannot lie round the outside of
@@ -71,6 +106,36 @@ std::vector<Vec3> onto_ring(const Landmark& ring, const std::vector<Vec3>& point
     }
   }
   return to;
+}
+
+std::vector<double> under_another_turn(const Landmark& ring, const std::vector<Vec3>& points, double ramp) {
+  const size_t n = points.size();
+  std::vector<double> bearing(n), radius(n), turned(n, 0.0), along(n, 0.0);
+  for (size_t k = 0; k < n; ++k) {
+    Vec3 d = points[k] - ring.ring_center;
+    d.y() = 0;
+    radius[k] = d.norm();
+    bearing[k] = std::atan2(d.x(), d.z());
+    if (k > 0) {
+      turned[k] = turned[k - 1] + std::remainder(bearing[k] - bearing[k - 1], 2 * std::numbers::pi);
+      along[k] = along[k - 1] + (points[k] - points[k - 1]).norm();
+    }
+  }
+  const double sector = 15.0 * std::numbers::pi / 180.0;
+  std::vector<char> under(n, 0);
+  for (size_t k = 0; k < n; ++k)
+    for (size_t j = 0; j < n && !under[k]; ++j)
+      under[k] = std::abs(turned[j] - turned[k]) > std::numbers::pi &&
+                 std::abs(std::remainder(bearing[j] - bearing[k], 2 * std::numbers::pi)) < sector &&
+                 radius[j] > radius[k];
+  std::vector<double> weight(n, 0.0);
+  for (size_t k = 0; k < n; ++k) {
+    double nearest = std::numeric_limits<double>::infinity();
+    for (size_t j = 0; j < n; ++j)
+      if (under[j]) nearest = std::min(nearest, std::abs(along[j] - along[k]));
+    weight[k] = ramp > 0.0 ? std::clamp(1.0 - nearest / ramp, 0.0, 1.0) : (nearest == 0.0 ? 1.0 : 0.0);
+  }
+  return weight;
 }
 
 double length(const std::vector<Vec3>& points) {

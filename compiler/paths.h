@@ -55,8 +55,22 @@ ThrowPath throw_over(const BodyInfo& body, const Vec3& from, const Landmark& ove
 // in order) are drawn together round their middle bearing until the path
 // through them is no longer than that (an edge as long as the waist is
 // round cannot lie round the outside of the cloth there at full length).
+// `around`: cloth already round the ring there (points near its height):
+// at each bearing the points go `out` beyond that cloth where it stands
+// further out than the ring (a wrap laid round the hips stands off the
+// waist), so a hem lifted to the waist comes up over the wrap, not into it.
+// `ranks`, if given, gets each point's layer: 0 innermost at the ring.
 std::vector<Vec3> onto_ring(const Landmark& ring, const std::vector<Vec3>& points, double out, double layer_gap,
-                            bool folded_up = false, double max_length = 0.0);
+                            bool folded_up = false, double max_length = 0.0,
+                            const std::vector<Vec3>& around = {}, std::vector<int>* ranks = nullptr);
+
+// For each point of an edge wound round a ring's centre (in order), how
+// much it lies under another turn of the same edge: 1 where a point of
+// another turn is at its bearing (within 15 degrees) and further out, 0
+// where none is and the nearest such point along the edge is `ramp` or
+// more away, in between linearly. A wound hem folded up must bring these
+// up after the turn over them (under its fold), or pass through it.
+std::vector<double> under_another_turn(const Landmark& ring, const std::vector<Vec3>& points, double ramp);
 
 // Length of a polyline.
 double length(const std::vector<Vec3>& points);

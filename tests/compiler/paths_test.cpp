@@ -207,5 +207,32 @@ TEST(Paths, EasedTrackStartsAndEndsAtRest) {
   EXPECT_NEAR(sched::track_centre_at(tr, s, 0.5).norm(), 0, 1e-12);
 }
 
+// A hem wound one and a half times round: the half turn it starts with is
+// under the half turn it ends with (which is further out), the half turn
+// between lies under nothing, and the weight ramps down from the one to the
+// other along the hem.
+TEST(Paths, UnderAnotherTurnFindsTheTurnUnderneath) {
+  testing::ToyBody body;
+  Landmark waist = *body.landmark("waist");
+  std::vector<Vec3> hem;
+  for (int k = 0; k <= 36; ++k) {
+    const double a = 3 * std::numbers::pi * k / 36.0;  // one and a half turns
+    const double r = 0.25 + 0.02 * k / 24.0;          // winding outwards
+    hem.emplace_back(r * std::sin(a), 0.3, r * std::cos(a));
+  }
+  const auto under = compiler::paths::under_another_turn(waist, hem, 0.3);
+  ASSERT_EQ(under.size(), hem.size());
+  // Node 12 is at the bearing of the last node, 36; 13 is 15 degrees past it.
+  for (int k = 0; k <= 12; ++k) EXPECT_EQ(under[static_cast<size_t>(k)], 1.0) << k;
+  for (int k = 19; k <= 36; ++k) EXPECT_EQ(under[static_cast<size_t>(k)], 0.0) << k;  // over it, or beside
+  for (int k = 14; k <= 17; ++k) {
+    EXPECT_GT(under[static_cast<size_t>(k)], 0.0) << k;
+    EXPECT_LT(under[static_cast<size_t>(k)], under[static_cast<size_t>(k - 1)]) << k;
+  }
+  // Not wound: nothing is under anything.
+  std::vector<Vec3> part(hem.begin(), hem.begin() + 20);
+  for (double w : compiler::paths::under_another_turn(waist, part, 0.3)) EXPECT_EQ(w, 0.0);
+}
+
 }  // namespace
 }  // namespace drape

@@ -345,11 +345,13 @@ TEST(Placement, AHemLiftedToTheWaistComesUpAllRoundOutsideAndIsTuckedWhereItLies
   const auto up = track_end(*lifts[1]), mid = track_end(*lifts[0]);
   ASSERT_EQ(up.size(), tuck->nodes.size());
   double spread = 0, previous = 0, turned = 0;
+  int beside = 0;  // cloth nodes checked against the hem half-way
   for (size_t k = 0; k < up.size(); ++k) {
     const Eigen::Vector3d hem = placed[static_cast<size_t>(tuck->nodes[k])];
-    // Each hem node comes up to the waist (a 15 cm circle here), a
-    // centimetre and three layers out, in the order it hangs round.
-    EXPECT_NEAR(up[k].y(), 1.0, 1e-9) << k;
+    // Each hem node comes up to just under the waist (a 15 cm circle at
+    // 1 m here), a centimetre and three layers out, in the order it hangs
+    // round.
+    EXPECT_NEAR(up[k].y(), 0.96, 1e-9) << k;
     EXPECT_GE(std::hypot(up[k].x(), up[k].z()), 0.15 + 3 * th + 0.01 - 1e-9) << k;
     if (k > 0) {
       const double step = std::remainder(bearing(up[k]) - previous, 2 * std::numbers::pi);
@@ -357,12 +359,18 @@ TEST(Placement, AHemLiftedToTheWaistComesUpAllRoundOutsideAndIsTuckedWhereItLies
       if (turned == 0) turned = step;
     }
     previous = bearing(up[k]);
-    // Half-way, it is out beyond the straight line from the hem to the
-    // waist: it comes up outside the cloth that hangs there.
-    const Eigen::Vector3d straight = 0.5 * (hem + up[k]);
-    EXPECT_GT(std::hypot(mid[k].x(), mid[k].z()), std::hypot(straight.x(), straight.z()) + 0.05) << k;
+    // Half-way, it is half-way up and 6 cm out beyond the cloth that hangs
+    // there at its bearing: it comes up outside it.
+    EXPECT_NEAR(mid[k].y(), 0.5 * (hem.y() + 1.0), 0.01) << k;
+    for (size_t j = 0; j < placed.size(); ++j)
+      if (std::abs(placed[j].y() - mid[k].y()) < 0.05 &&
+          std::abs(std::remainder(bearing(placed[j]) - bearing(mid[k]), 2 * std::numbers::pi)) < 0.1) {
+        EXPECT_GT(std::hypot(mid[k].x(), mid[k].z()), std::hypot(placed[j].x(), placed[j].z()) + 0.06) << k;
+        ++beside;
+      }
     spread = std::max(spread, (up[k] - up[0]).norm());
   }
+  EXPECT_GT(beside, 20);
   // Round outside the waist it would need more than its 1.2 m: it is drawn
   // together to fit, so the hands do not stretch it.
   EXPECT_LE(drape::compiler::paths::length(up), 0.95 * 1.2 + 1e-9);
@@ -375,6 +383,68 @@ TEST(Placement, AHemLiftedToTheWaistComesUpAllRoundOutsideAndIsTuckedWhereItLies
   EXPECT_TRUE(tuck->waypoints.empty());
   EXPECT_TRUE(tuck->target_offsets.empty());
   EXPECT_EQ(tuck->release, sched::kForever);
+}
+
+// A hem wound round one and a half times (the lungi's: its end wrapped on
+// over the band) folds up without one turn passing through the other. The
+// turn outside goes up first while the turn under it waits; that one then
+// goes out under the first one's fold, beyond it; at the waist the stack is
+// turned over (the turn that hung inside is outermost) and its hem, which
+// went round the other's bend, ends a bend's length lower.
+TEST(Placement, AWoundHemFoldsUpTurnByTurnWithoutPassingThroughItself) {
+  auto c = compile_text("garment lungi = rectangle(2 m, 0.8 m)\n  resolution 5 cm\n"
+                        "place lungi around waist leaving lungi.end.left free\n"
+                        "wrap lungi.corner.top_left around waist turns 1\n"
+                        "lift lungi.edge.bottom to waist then tuck\n");
+  ASSERT_TRUE(c.schedule) << c.diagnostics;
+  const auto lifts = tracks_of(*c.schedule, "lift");
+  ASSERT_EQ(lifts.size(), 4u);
+  for (size_t s = 1; s < lifts.size(); ++s) EXPECT_LE(lifts[s - 1]->end, lifts[s]->start);
+  const auto first = track_end(*lifts[0]), second = track_end(*lifts[1]), up = track_end(*lifts[3]);
+  // Where the compiler has the hem when the lift starts: the first track's
+  // captured centre is not known here, so compare the stages with each
+  // other. In the first stage some nodes wait (the turn underneath) and
+  // some rise 10 cm.
+  const size_t n = first.size();
+  ASSERT_EQ(n, lifts[0]->nodes.size());
+  double lowest = 1e9, highest = -1e9;
+  for (const auto& p : first) {
+    lowest = std::min(lowest, p.y());
+    highest = std::max(highest, p.y());
+  }
+  EXPECT_NEAR(highest - lowest, 0.10, 1e-6);
+  std::vector<size_t> waiting, risen;
+  for (size_t k = 0; k < n; ++k) {
+    if (first[k].y() < lowest + 1e-9) waiting.push_back(k);
+    if (first[k].y() > highest - 1e-9) risen.push_back(k);
+  }
+  ASSERT_FALSE(waiting.empty());
+  ASSERT_FALSE(risen.empty());
+  // In the second, each waiting node goes out (at the same height) beyond
+  // every risen node at its bearing: under their fold, not through it.
+  int beyond = 0;
+  for (size_t k : waiting) {
+    EXPECT_NEAR(second[k].y(), first[k].y(), 1e-9) << k;
+    for (size_t j : risen)
+      if (std::abs(std::remainder(bearing(first[j]) - bearing(second[k]), 2 * std::numbers::pi)) < 0.15) {
+        EXPECT_GT(std::hypot(second[k].x(), second[k].z()), std::hypot(first[j].x(), first[j].z()) + 0.01) << k;
+        ++beyond;
+      }
+  }
+  EXPECT_GT(beyond, 0);
+  // The risen turn holds still meanwhile.
+  for (size_t k : risen) EXPECT_LT((second[k] - first[k]).norm(), 1e-9) << k;
+  // At the waist: the nodes that waited are outermost, and lower by the
+  // bend they went round.
+  int over = 0;
+  for (size_t k : waiting)
+    for (size_t j : risen)
+      if (std::abs(std::remainder(bearing(up[j]) - bearing(up[k]), 2 * std::numbers::pi)) < 0.1) {
+        EXPECT_GT(std::hypot(up[k].x(), up[k].z()), std::hypot(up[j].x(), up[j].z())) << k << " over " << j;
+        EXPECT_LT(up[k].y(), up[j].y() - 0.02) << k;
+        ++over;
+      }
+  EXPECT_GT(over, 0);
 }
 
 // Each statement's span of cloth time is in the schedule; a `settle`'s is
