@@ -599,6 +599,9 @@ std::unique_ptr<Body> load_body(const std::string& spec_path, const std::map<std
   BodyParts parts;
   for (const auto& v : raw.mesh.vertices) parts.mesh.vertices.push_back(to_body(v));
   parts.mesh.triangles = raw.mesh.triangles;
+  // Seams closed: the same place given twice (as glTF does wherever UVs
+  // change) is one vertex, or cross-sections fall apart at the seams.
+  const int welded = weld_vertices(&parts.mesh);
   parts.human = true;
 
   // Skeleton: sidecar joints, then a .mhskel, then the file's own joints by
@@ -651,9 +654,10 @@ std::unique_ptr<Body> load_body(const std::string& spec_path, const std::map<std
     lm.point = to_body(p);
     parts.landmarks[name] = lm;  // projected onto the surface below
   }
-  parts.description = fmt::format("{} ({}, {} triangles, {}; {:.2f} m, {})", fs::path(path).filename().string(),
-                                  fmt::join(raw.mesh_names, ", "), parts.mesh.triangles.size(), skeleton_note,
-                                  height, unit_note);
+  parts.description = fmt::format("{} ({}, {} triangles{}, {}; {:.2f} m, {})", fs::path(path).filename().string(),
+                                  fmt::join(raw.mesh_names, ", "), parts.mesh.triangles.size(),
+                                  welded > 0 ? fmt::format(", {} seam vertices welded", welded) : std::string(),
+                                  skeleton_note, height, unit_note);
   std::string why;
   auto body = Body::create(std::move(parts), &why);
   if (!body) {

@@ -1,3 +1,4 @@
+#include <map>
 #include "runtime/body/mesh_ops.h"
 
 #include <algorithm>
@@ -268,6 +269,29 @@ double closed_perimeter(const Loop2& loop) {
   double s = 0;
   for (size_t i = 0, n = loop.size(); i < n; ++i) s += (loop[(i + 1) % n] - loop[i]).norm();
   return s;
+}
+
+int weld_vertices(TriMesh* mesh, double tolerance) {
+  std::map<std::array<long long, 3>, int> first;
+  std::vector<int> target(mesh->vertices.size());
+  int merged = 0;
+  for (size_t i = 0; i < mesh->vertices.size(); ++i) {
+    const Eigen::Vector3d& v = mesh->vertices[i];
+    const std::array<long long, 3> key{std::llround(v.x() / tolerance), std::llround(v.y() / tolerance),
+                                       std::llround(v.z() / tolerance)};
+    auto [it, inserted] = first.try_emplace(key, static_cast<int>(i));
+    target[i] = it->second;
+    if (!inserted) ++merged;
+  }
+  if (merged == 0) return 0;
+  std::vector<std::array<int, 3>> kept;
+  kept.reserve(mesh->triangles.size());
+  for (auto t : mesh->triangles) {
+    for (int& k : t) k = target[static_cast<size_t>(k)];
+    if (t[0] != t[1] && t[1] != t[2] && t[2] != t[0]) kept.push_back(t);
+  }
+  mesh->triangles = std::move(kept);
+  return merged;
 }
 
 const Loop2* loop_around(const std::vector<Loop2>& loops, const Eigen::Vector2d& center) {

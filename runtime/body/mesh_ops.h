@@ -15,6 +15,15 @@ struct TriMesh {
   std::vector<std::array<int, 3>> triangles;  // counter-clockwise seen from outside
 };
 
+// Merges vertices that lie at the same place (within `tolerance` metres,
+// on a grid of that size): a glTF mesh repeats a vertex wherever its UVs or
+// normals change (seams), which leaves the surface open there, so that a
+// cross-section falls apart into pieces (a body cut in front and back
+// halves at the waist). Triangles that collapse are dropped; vertices no
+// triangle uses any more are kept, unreferenced. Returns how many vertices
+// were merged into another.
+int weld_vertices(TriMesh* mesh, double tolerance = 1e-6);
+
 // Area-weighted vertex normals (unit; zero for unreferenced vertices).
 std::vector<Eigen::Vector3d> vertex_normals(const TriMesh& mesh);
 

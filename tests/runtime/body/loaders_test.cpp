@@ -10,6 +10,7 @@
 #include "runtime/body/body_library.h"
 #include "runtime/body/body_report.h"
 #include "runtime/body/loaders.h"
+#include "runtime/body/mesh_ops.h"
 #include "tests/runtime/body/body_fixture.h"
 
 namespace drape::runtime {
@@ -84,6 +85,49 @@ TEST(LoadTest, QuaterniusFemale) {
   EXPECT_NE(b->describe().find("Unreal"), std::string::npos);
   EXPECT_EQ(b->triangles().size(), 12812u);
   expect_plausible_person(*b);
+}
+
+// The Quaternius meshes repeat their vertices along UV seams (down the
+// front and back, round the waist): welded, their cross-sections go round
+// the whole body. Unwelded, the waist ring was the back half of the waist
+// (7.8 cm deep for 16 cm front to back), the hips ring one thigh (centred
+// 9.6 cm to the left) and the neck 9 mm round, so that a wrap laid round
+// the waist stood 14 cm off it and slid down once let go.
+TEST(LoadTest, QuaterniusRingsGoRoundTheWholeBody) {
+  for (const char* file : {"Quaternius_Superhero_Female_FullBody_notex.glb", "Quaternius_Superhero_Male_FullBody_notex.glb"}) {
+    if (!fs::exists(testing::shared_dir() + file)) GTEST_SKIP() << "no " << file;
+    const Body* b = load_shared(file);
+    ASSERT_NE(b, nullptr);
+    EXPECT_NE(b->describe().find("seam vertices welded"), std::string::npos) << b->describe();
+    for (const char* ring : {"waist", "hips", "chest"}) {
+      const auto lm = b->landmark(ring);
+      ASSERT_TRUE(lm) << ring;
+      EXPECT_LT(std::abs(lm->ring_center.x()), 0.02) << file << " " << ring;
+      EXPECT_GT(lm->ring_radius_z, 0.5 * lm->ring_radius_x) << file << " " << ring;
+    }
+    EXPECT_GT(*b->measurement("neck_girth"), 0.25) << file;
+    EXPECT_GT(*b->measurement("hip_girth"), *b->measurement("waist_girth")) << file;
+  }
+}
+
+TEST(WeldTest, MergesRepeatedVerticesAndDropsCollapsedTriangles) {
+  // Two triangles of a square, the diagonal's ends given twice (a seam),
+  // and a sliver whose two corners are the same place.
+  TriMesh m;
+  m.vertices = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {1, 1, 0}, {0, 1, 0}, {0, 0, 0}, {0.5, 0.5, 1e-8}, {0.5, 0.5, 0}};
+  m.triangles = {{0, 1, 2}, {3, 4, 5}, {0, 6, 7}};
+  EXPECT_EQ(weld_vertices(&m), 3);
+  ASSERT_EQ(m.triangles.size(), 2u);
+  EXPECT_EQ(m.triangles[0], (std::array<int, 3>{0, 1, 2}));
+  EXPECT_EQ(m.triangles[1], (std::array<int, 3>{2, 4, 0}));
+  EXPECT_EQ(m.vertices.size(), 8u);  // unreferenced ones are kept
+  // A mesh without repeats is left as it is.
+  TriMesh single;
+  single.vertices = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}};
+  single.triangles = {{0, 1, 2}, {2, 3, 0}};
+  const TriMesh before = single;
+  EXPECT_EQ(weld_vertices(&single), 0);
+  EXPECT_EQ(single.triangles, before.triangles);
 }
 
 TEST(LoadTest, KhronosSkeletons) {
