@@ -2355,9 +2355,6 @@ ActionResult Compiler::action(const ast::Action& a, ActionContext ctx) {
     track->target_offsets.clear();
     for (const auto& q : points) track->target_offsets.push_back(q - c);
   };
-  // Plays a move onto a ring as two tracks: out and half-way up first, so
-  // that the nodes come up outside the cloth hanging below the ring, then
-  // onto it. Returns the ring targets.
   // Plays a hem folded up to a ring: up and out beside the cloth to
   // half-way first, then onto the ring, round outside the cloth there.
   // Returns the ring targets.
@@ -2424,8 +2421,9 @@ ActionResult Compiler::action(const ast::Action& a, ActionContext ctx) {
         pushed[k] = radius[k] + under[k] * (outermost - radius[k] + 2 * layer_gap);
       }
       // Bearings drawn together: walking away from each uncovered node into
-      // the covered ones, each step turns by the angle it turned before,
-      // times the old radius over the new.
+      // the covered ones beside it, each step turns by the angle it turned
+      // before, times the old radius over the new. (A covered run between
+      // two uncovered nodes is drawn towards the later one.)
       std::vector<double> drawn = bearing;
       auto walk = [&](size_t from, int dir) {
         for (size_t k = from; k < n && (k > 0 || dir > 0);) {
