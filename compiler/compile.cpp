@@ -2425,8 +2425,8 @@ ActionResult Compiler::action(const ast::Action& a, ActionContext ctx) {
       // before, times the old radius over the new. (A covered run between
       // two uncovered nodes is drawn towards the later one.)
       std::vector<double> drawn = bearing;
-      auto walk = [&](size_t from, int dir) {
-        for (size_t k = from; k < n && (k > 0 || dir > 0);) {
+      auto walk = [&](size_t anchor, int dir) {
+        for (size_t k = anchor; k < n && (k > 0 || dir > 0);) {
           const size_t next = static_cast<size_t>(static_cast<long>(k) + dir);
           if (next >= n || under[next] <= 0.0) break;
           const double turn = std::remainder(bearing[next] - bearing[k], 2 * std::numbers::pi);
