@@ -190,6 +190,9 @@ struct GarmentState {
   // Nodes a wrap laid on round the band that nothing has moved since: a
   // `tuck` of them tucks them in where they lie.
   std::vector<char> laid;
+  // The last pleat was laid over cloth already on the body: a tuck after it
+  // holds the pleats where they lie over it.
+  bool pleats_over_cloth = false;
   Span decl_span;
 };
 
@@ -349,6 +352,8 @@ constexpr double kMaxTurnedGrip = 0.5;
 // The widest grip a lift gathers into the hand (m); a wider one (a whole hem)
 // is raised as it lies.
 constexpr double kMaxGatheredLift = 0.5;
+// Cloth the compiler expects this near the body lies on it (m).
+constexpr double kOnTheBody = 0.08;
 // How far under a ring a hem lifted to it ends (m).
 constexpr double kHemBelowRing = 0.04;
 
@@ -2544,7 +2549,8 @@ ActionResult Compiler::action(const ast::Action& a, ActionContext ctx) {
       const bool laid = !g->laid.empty() && std::all_of(subject->nodes.begin(), subject->nodes.end(), [&](int nd) {
         return g->laid[static_cast<size_t>(nd)] != 0;
       });
-      if (laid || target_lm->kind == Landmark::Kind::Ring) {
+      const bool over_pleats = g->pleats_over_cloth && ctx.chain_landmark && hand_ && hand_->nodes == subject->nodes;
+      if (laid || target_lm->kind == Landmark::Kind::Ring || over_pleats) {
         // An end a wrap laid on round the body is tucked in where it came
         // round: held there, just as it lies over the layers beneath. So is
         // a hem lifted to a ring all round: it came up outside the cloth
@@ -2886,7 +2892,25 @@ ActionResult Compiler::action(const ast::Action& a, ActionContext ctx) {
       Vec3 tangent = Vec3::UnitY().cross(nrm);
       if (tangent.norm() < 1e-6) tangent = Vec3::UnitX();
       tangent.normalize();
-      Vec3 base = target_lm->point + nrm * (thick * 2 + 0.01);
+      // The folds stand out from the cloth already lying on the body there
+      // (a dhoti's wrap is 5 cm off the waist at the front), not from the
+      // body: from the body, their inner folds were under the wrap and their
+      // outer ones over it.
+      double stands_off = 0;
+      {
+        std::vector<char> held(g->nominal.size(), 0);
+        for (int nd : holds) held[static_cast<size_t>(nd)] = 1;
+        for (size_t i = 0; i < g->nominal.size(); ++i) {
+          if (held[i]) continue;
+          const Vec3 d = g->nominal[i] - target_lm->point;
+          const double out = d.dot(nrm);
+          if (out > 0 && (d - out * nrm).norm() < 0.5 * static_cast<double>(holds.size()) * spacing + 0.05 &&
+              body_->signed_distance(g->nominal[i], nullptr) < kOnTheBody)
+            stands_off = std::max(stands_off, out);
+        }
+      }
+      g->pleats_over_cloth = stands_off > 0;
+      Vec3 base = target_lm->point + nrm * (stands_off + thick * 2 + 0.01);
       std::vector<Vec3> targets;
       Vec3 cen = Vec3::Zero();
       for (size_t k = 0; k < holds.size(); ++k) {

@@ -385,6 +385,44 @@ TEST(Placement, AHemLiftedToTheWaistComesUpAllRoundOutsideAndIsTuckedWhereItLies
   EXPECT_EQ(tuck->release, sched::kForever);
 }
 
+// Pleats made over a wrap stand out from the wrap, not from the body (the
+// pleated dhoti's wrap lies 5 cm off the waist at the front: from the
+// body, the inner folds were under it and the outer ones over it), and a
+// tuck chained after them holds them where they lie over it. Pleats with
+// no cloth under them are still tucked in to the body.
+TEST(Placement, PleatsOverAWrapStandOutsideItAndAreTuckedWhereTheyLie) {
+  auto over = compile_text("garment dhoti = rectangle(4.5 m, 1 m)\n  resolution 5 cm\n"
+                           "place dhoti around waist\n"
+                           "wrap dhoti.corner.top_right around waist turns 1 then tuck at waist.left\n"
+                           "pleat dhoti.end.left count 6 depth 10 cm at waist.front then tuck\n");
+  ASSERT_TRUE(over.schedule) << over.diagnostics;
+  const sched::Track* wrap = first_track(*over.schedule, "wrap");
+  ASSERT_TRUE(wrap && wrap->lay);
+  // Where the wrap lies at the front: the lay's ellipse there.
+  const double wrap_front = wrap->lay->centre.z() + wrap->lay->rz;
+  const sched::Track* pleat = first_track(*over.schedule, "pleat");
+  ASSERT_NE(pleat, nullptr);
+  for (const auto& p : track_end(*pleat)) EXPECT_GT(p.z(), wrap_front) << p.transpose();
+  const auto tucks = tracks_of(*over.schedule, "tuck");
+  ASSERT_FALSE(tucks.empty());
+  const sched::Track* tuck = tucks.back();
+  EXPECT_EQ(tuck->nodes, pleat->nodes);
+  EXPECT_EQ(tuck->end, tuck->start);
+  EXPECT_TRUE(tuck->waypoints.empty());
+  EXPECT_EQ(tuck->release, sched::kForever);
+
+  auto bare = compile_text("garment dhoti = rectangle(3 m, 1 m)\n  resolution 5 cm\n"
+                           "place dhoti at hip.left clearance 40 cm\n"
+                           "pleat dhoti.end.left count 4 depth 10 cm at waist.front then tuck\n");
+  ASSERT_TRUE(bare.schedule) << bare.diagnostics;
+  const sched::Track* bare_tuck = first_track(*bare.schedule, "tuck");
+  ASSERT_NE(bare_tuck, nullptr);
+  EXPECT_GT(bare_tuck->end, bare_tuck->start);
+  ASSERT_FALSE(bare_tuck->waypoints.empty());
+  // In, towards the body, from where the pleats were made.
+  EXPECT_LT(bare_tuck->waypoints.back().z(), first_track(*bare.schedule, "pleat")->waypoints.back().z());
+}
+
 // A hem wound round one and a half times (the lungi's: its end wrapped on
 // over the band) folds up without one turn passing through the other. The
 // turn outside goes up first while the turn under it waits; that one then
