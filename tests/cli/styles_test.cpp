@@ -64,4 +64,29 @@ INSTANTIATE_TEST_SUITE_P(Stdlib, StyleDrapes,
                            return i.param.style + "_" + (i.param.resolution.empty() ? std::string("own") : i.param.resolution);
                          });
 
+// The lungi does not meet the bar above yet (its two hem turns cross where
+// they overlap, and it is stretched past the limit there), but what it does
+// is held here: it completes, its hem is folded up to the waist so that it
+// hangs above the knee (its own `expect` lines), and no cloth is in the
+// body. Before the hem was folded over the cloth at the waist turn by turn
+// it stopped at the shin (lowest cloth 0.20 m, the knee at 0.48 m).
+TEST(StyleProgress, TheLungiFoldsItsHemUpAboveTheKnee) {
+  const fs::path dir = fs::temp_directory_path() / "drape_style_progress_lungi";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const fs::path report = dir / "report.json";
+  const auto run = drape::testing::drape("run lungi -q --quality draft --set resolution=5cm -o " +
+                                         (dir / "lungi.glb").string() + " --report " + report.string());
+  EXPECT_EQ(run.code, 0) << run.out;
+  std::ifstream in(report);
+  ASSERT_TRUE(in) << "no report: " << run.out;
+  const nlohmann::json r = nlohmann::json::parse(in);
+  EXPECT_TRUE(r.at("completed").get<bool>());
+  ASSERT_EQ(r.at("expectations").size(), 2u);
+  for (const auto& e : r.at("expectations"))
+    EXPECT_TRUE(e.at("passed").get<bool>()) << e.at("text").get<std::string>() << ": " << e.at("detail").get<std::string>();
+  EXPECT_EQ(r.at("penetration").at("count").get<int>(), 0);
+  fs::remove_all(dir);
+}
+
 }  // namespace
