@@ -369,6 +369,16 @@ double spread_of(const std::vector<Vec3>& points) {
   return extent;
 }
 
+// Where the compiler expects the garment's nodes other than these.
+std::vector<Vec3> rest_of(const GarmentState& g, const std::vector<int>& nodes) {
+  std::vector<char> in_set(g.nominal.size(), 0);
+  for (int nd : nodes) in_set[static_cast<size_t>(nd)] = 1;
+  std::vector<Vec3> rest;
+  for (size_t i = 0; i < g.nominal.size(); ++i)
+    if (!in_set[i]) rest.push_back(g.nominal[i]);
+  return rest;
+}
+
 std::optional<Eigen::Matrix3d> Compiler::turn_of_throw(const GarmentState& g, const Selection& subject, const Vec3& from,
                                                        const Vec3& to, const Vec3& over) const {
   // The rest of the garment's centre, seen from the hand.
@@ -2334,11 +2344,9 @@ ActionResult Compiler::action(const ast::Action& a, ActionContext ctx) {
                        std::vector<int>* ranks = nullptr) {
     // The garment's other cloth within 10 cm of the ring's height, where the
     // compiler expects it: the nodes go round outside it.
-    std::vector<char> moving(g->nominal.size(), 0);
-    for (int nd : subject->nodes) moving[static_cast<size_t>(nd)] = 1;
     std::vector<Vec3> around;
-    for (size_t i = 0; i < g->nominal.size(); ++i)
-      if (!moving[i] && std::abs(g->nominal[i].y() - ring.ring_center.y()) < 0.10) around.push_back(g->nominal[i]);
+    for (const Vec3& p : rest_of(*g, subject->nodes))
+      if (std::abs(p.y() - ring.ring_center.y()) < 0.10) around.push_back(p);
     return paths::onto_ring(ring, start_pos, out, std::max(3 * thick, 0.01), folded_up, max_length, around, ranks);
   };
   // How long the subject's nodes, in order, are in the flat cloth.
@@ -2897,17 +2905,12 @@ ActionResult Compiler::action(const ast::Action& a, ActionContext ctx) {
       // body: from the body, their inner folds were under the wrap and their
       // outer ones over it.
       double stands_off = 0;
-      {
-        std::vector<char> held(g->nominal.size(), 0);
-        for (int nd : holds) held[static_cast<size_t>(nd)] = 1;
-        for (size_t i = 0; i < g->nominal.size(); ++i) {
-          if (held[i]) continue;
-          const Vec3 d = g->nominal[i] - target_lm->point;
-          const double out = d.dot(nrm);
-          if (out > 0 && (d - out * nrm).norm() < 0.5 * static_cast<double>(holds.size()) * spacing + 0.05 &&
-              body_->signed_distance(g->nominal[i], nullptr) < kOnTheBody)
-            stands_off = std::max(stands_off, out);
-        }
+      for (const Vec3& p : rest_of(*g, holds)) {
+        const Vec3 d = p - target_lm->point;
+        const double out = d.dot(nrm);
+        if (out > 0 && (d - out * nrm).norm() < 0.5 * static_cast<double>(holds.size()) * spacing + 0.05 &&
+            body_->signed_distance(p, nullptr) < kOnTheBody)
+          stands_off = std::max(stands_off, out);
       }
       g->pleats_over_cloth = stands_off > 0;
       Vec3 base = target_lm->point + nrm * (stands_off + thick * 2 + 0.01);
