@@ -39,10 +39,13 @@ constexpr double kSoftOmega = 2.0 * 3.14159265358979323846 * 50.0;
 constexpr double kMaxBoost = 2.0;
 // Parallel grains (constraints per colour below which a colour runs on one
 // thread), by what a constraint costs: a triangle's stretch or a dihedral
-// about 50 ns, a strain-limit check a few.
+// about 50 ns, a strain-limit check a few. The strain clamp's colours (a few
+// thousand edges each at 128²) are worth sharing too: at a grain of 8192
+// they all ran on one thread, 0.8 s of the bench's 4.4 s, against 0.44 s
+// shared.
 constexpr int kGrainStretch = 1024;
 constexpr int kGrainBending = 1024;
-constexpr int kGrainStrainLimit = 8192;
+constexpr int kGrainStrainLimit = 1024;
 // Passes of the clamp in settle_strain(), per strain_limit_iterations: a
 // column of cloth hanging from the friction of the layers round it (a
 // wrap's first turn) is stretched again by contact along its whole length
