@@ -22,6 +22,13 @@ inline std::uint32_t cell_hash(int ix, int iy, int iz) {
 // when the cloth is crumpled into a pile or something has gone wrong.
 constexpr double kMaxCellsPerBox = 4096.0;
 constexpr size_t kMaxPairsPerVertex = 48;
+// The search's layout (see build()): how far triangle boxes are grown, as a
+// multiple of the mean half-size of the vertices' query boxes; the cell
+// size, as a multiple of a mean triangle box so grown; and the hash table's
+// buckets per triangle.
+constexpr double kReachOverMeanQuery = 1.0;
+constexpr double kCellOverGrownBox = 1.5;
+constexpr int kBucketsPerTriangle = 2;
 
 inline int cell_of(double v, double inv_cell) { return static_cast<int>(std::floor(v * inv_cell)); }
 
@@ -114,18 +121,39 @@ void SelfCollision::build(const std::vector<Vec3>& x, const std::vector<Vec3>& x
   // Cells at least the size of a triangle: when most of the cloth rests, the
   // mean swept box is tiny, and the few boxes that move fast (a thrown end)
   // would otherwise cover thousands of cells each.
-  // Twice that: a query then visits one or two cells per axis, and the
-  // cost of visiting a cell (its hash, its bucket) outweighs that of the
-  // few more boxes a larger cell lists (the 128² bench: 1.8 s of search
-  // with cells twice the mean box, 2.3 s with cells of the mean box).
   const double box_size = std::max({extent_sum / nt, size_sum / nt, 1e-6});
-  const double cell = 2.0 * box_size;
+  // Each triangle is listed in the cells of its box grown by `reach`, the
+  // half-size of a typical vertex's query box: a vertex whose query box is
+  // no larger than that finds every triangle box its own box overlaps in
+  // the one cell holding its box's centre, and reads one bucket instead of
+  // the two to eight its box spans. (A box overlaps another only if its
+  // centre is within its half-size of it.) Larger query boxes read the
+  // cells of their box shrunk by `reach`. The hits are tested against the
+  // triangles' own boxes, so they are the same whatever `reach` is.
+  // Cells 1.5 times a grown box: listing each triangle in more, smaller
+  // cells costs more than the fewer boxes a query then reads (the 128²
+  // bench, 124 searches: 1.7 s at 1.5, 1.7–1.9 s at 1, 2.1 s at 0.6; with
+  // boxes grown by twice the mean query, 1.9–2.4 s; before, with cells
+  // twice the mean box and queries reading every cell their box spans,
+  // 1.8–2.1 s).
+  // (A runaway vertex's box counts as at most a few triangles' size, so
+  // that it cannot make every cell huge.)
+  const double half_cap = 4.0 * std::max(size_sum / nt, 1e-6);
+  double half_sum = 0;
+  for (int p = 0; p < nv; ++p) {
+    const Box& pb = vertex_box_[static_cast<size_t>(p)];
+    const double half = 0.5 * (pb.hi - pb.lo).maxCoeff() + thickness;
+    if (std::isfinite(half)) half_sum += std::min(half, half_cap);
+  }
+  const double reach = kReachOverMeanQuery * half_sum / nv;
+  const double cell = kCellOverGrownBox * (box_size + 2.0 * reach);
   const double inv_cell = 1.0 / cell;
   size_t table = 1;
-  while (table < static_cast<size_t>(2 * nt)) table <<= 1;
+  while (table < static_cast<size_t>(kBucketsPerTriangle * nt)) table <<= 1;
   const std::uint32_t mask = static_cast<std::uint32_t>(table - 1);
   bucket_offsets_.resize(table + 1);
-  // Visits the buckets of the cells a box overlaps; a box that is not
+  // Visits the buckets of the cells a box, grown by `grow` (negative:
+  // shrunk, to no less than its centre), overlaps; a box that is not
   // finite visits none.
   auto for_cells = [&](const Box& bx, double grow, auto&& fn) {
     if (!bx.lo.allFinite() || !bx.hi.allFinite()) return;
@@ -134,12 +162,14 @@ void SelfCollision::build(const std::vector<Vec3>& x, const std::vector<Vec3>& x
     // this step, so one bad vertex cannot make the search quadratic.
     const double span = ((bx.hi - bx.lo).array() / box_size + 2.0).prod();
     if (span > kMaxCellsPerBox) return;
-    const int x0 = cell_of(bx.lo.x() - grow, inv_cell), x1 = cell_of(bx.hi.x() + grow, inv_cell);
-    const int y0 = cell_of(bx.lo.y() - grow, inv_cell), y1 = cell_of(bx.hi.y() + grow, inv_cell);
-    const int z0 = cell_of(bx.lo.z() - grow, inv_cell), z1 = cell_of(bx.hi.z() + grow, inv_cell);
+    const Vec3 mid = 0.5 * (bx.lo + bx.hi);
+    const Vec3 lo = (bx.lo.array() - grow).min(mid.array()), hi = (bx.hi.array() + grow).max(mid.array());
+    const int x0 = cell_of(lo.x(), inv_cell), x1 = cell_of(hi.x(), inv_cell);
+    const int y0 = cell_of(lo.y(), inv_cell), y1 = cell_of(hi.y(), inv_cell);
+    const int z0 = cell_of(lo.z(), inv_cell), z1 = cell_of(hi.z(), inv_cell);
     for (int ix = x0; ix <= x1; ++ix)
       for (int iy = y0; iy <= y1; ++iy)
-        for (int iz = z0; iz <= z1; ++iz) fn(cell_hash(ix, iy, iz) & mask, ix, iy, iz);
+        for (int iz = z0; iz <= z1; ++iz) fn(cell_hash(ix, iy, iz) & mask);
   };
   // Each thread counts, then lists, the triangles of its own contiguous
   // range; a bucket holds the first range's triangles, then the second's,
@@ -150,7 +180,7 @@ void SelfCollision::build(const std::vector<Vec3>& x, const std::vector<Vec3>& x
     auto& count = chunk_cursors_[static_cast<size_t>(c)];
     count.assign(table, 0);
     for (int t = first; t < last; ++t)
-      for_cells(triangle_box_[static_cast<size_t>(t)], 0.0, [&](std::uint32_t h, int, int, int) { ++count[h]; });
+      for_cells(triangle_box_[static_cast<size_t>(t)], reach, [&](std::uint32_t h) { ++count[h]; });
   });
   int listed = 0;
   for (size_t h = 0; h < table; ++h) {
@@ -167,11 +197,8 @@ void SelfCollision::build(const std::vector<Vec3>& x, const std::vector<Vec3>& x
     auto& cursor = chunk_cursors_[static_cast<size_t>(c)];
     for (int t = first; t < last; ++t) {
       const Box& tb = triangle_box_[static_cast<size_t>(t)];
-      const BucketEntry entry{{tb.lo.x(), tb.lo.y(), tb.lo.z()},
-                              {tb.hi.x(), tb.hi.y(), tb.hi.z()},
-                              {cell_of(tb.lo.x(), inv_cell), cell_of(tb.lo.y(), inv_cell), cell_of(tb.lo.z(), inv_cell)},
-                              t};
-      for_cells(tb, 0.0, [&](std::uint32_t h, int, int, int) { bucket_entries_[static_cast<size_t>(cursor[h]++)] = entry; });
+      const BucketEntry entry{{tb.lo.x(), tb.lo.y(), tb.lo.z()}, {tb.hi.x(), tb.hi.y(), tb.hi.z()}, t};
+      for_cells(tb, reach, [&](std::uint32_t h) { bucket_entries_[static_cast<size_t>(cursor[h]++)] = entry; });
     }
   });
 
@@ -192,28 +219,21 @@ void SelfCollision::build(const std::vector<Vec3>& x, const std::vector<Vec3>& x
             const Vec3& xp = x[static_cast<size_t>(p)];
             const Vec3 move_p = x_end[static_cast<size_t>(p)] - xp;
             found.clear();
-            // The boxes that overlap the query's, each taken once: in the
-            // cell holding the low corner of the overlap. The cell of a
-            // maximum is the maximum of the cells, so that corner's cell is
-            // known from the two boxes' own. Tested without branches (which
-            // the pattern of hits makes unpredictable), gathering hits into
-            // `overlapping`.
-            const int q_cell[3] = {cell_of(qb.lo.x(), inv_cell), cell_of(qb.lo.y(), inv_cell),
-                                   cell_of(qb.lo.z(), inv_cell)};
+            // The boxes that overlap the query's, tested without branches
+            // (which the pattern of hits makes unpredictable), gathering
+            // hits into `overlapping`; a triangle listed in two of the
+            // buckets read is taken once below.
             const double q_lo[3] = {qb.lo.x(), qb.lo.y(), qb.lo.z()};
             const double q_hi[3] = {qb.hi.x(), qb.hi.y(), qb.hi.z()};
             size_t hits = 0;
-            for_cells(qb, 0.0, [&](std::uint32_t h, int ix, int iy, int iz) {
+            for_cells(qb, -reach, [&](std::uint32_t h) {
               const int kb = bucket_offsets_[h], ke = bucket_offsets_[h + 1];
               const size_t room = hits + static_cast<size_t>(ke - kb);
               if (overlapping.size() < room) overlapping.resize(2 * room);
               for (int k = kb; k < ke; ++k) {
                 const BucketEntry& en = bucket_entries_[static_cast<size_t>(k)];
                 const bool hit = (q_lo[0] <= en.hi[0]) & (q_lo[1] <= en.hi[1]) & (q_lo[2] <= en.hi[2]) &
-                                 (q_hi[0] >= en.lo[0]) & (q_hi[1] >= en.lo[1]) & (q_hi[2] >= en.lo[2]) &
-                                 (std::max(q_cell[0], en.low_cell[0]) == ix) &
-                                 (std::max(q_cell[1], en.low_cell[1]) == iy) &
-                                 (std::max(q_cell[2], en.low_cell[2]) == iz);
+                                 (q_hi[0] >= en.lo[0]) & (q_hi[1] >= en.lo[1]) & (q_hi[2] >= en.lo[2]);
                 overlapping[hits] = en.triangle;
                 hits += hit;
               }
@@ -253,12 +273,12 @@ void SelfCollision::build(const std::vector<Vec3>& x, const std::vector<Vec3>& x
               // their relative motion (each may stray `pad` from its
               // predicted path before a rebuild) plus the thickness. Cloth
               // falling as a whole thus makes no pairs with itself.
-              double reach = 0.0;
+              double relative_motion = 0.0;
               for (int v : tri)
-                reach = std::max(reach, (x_end[static_cast<size_t>(v)] - x[static_cast<size_t>(v)] - move_p).norm());
+                relative_motion = std::max(relative_motion, (x_end[static_cast<size_t>(v)] - x[static_cast<size_t>(v)] - move_p).norm());
               const Eigen::Vector3d bary = closest_point_barycentric(xp, a, b, c3);
               const double gap = (xp - (bary[0] * a + bary[1] * b + bary[2] * c3)).norm();
-              if (gap > thickness + reach + 2.0 * pad) continue;
+              if (gap > thickness + relative_motion + 2.0 * pad) continue;
               const Vec3 n = (b - a).cross(c3 - a);
               const double plane = (xp - a).dot(n);
               // A triangle round one of the vertex's neighbours lies beside

@@ -69,12 +69,11 @@ class SelfCollision {
   std::vector<std::array<double, 2>> triangle_sizes_;  // swept box extent, triangle extent
   std::vector<VertexTriangleContact> contacts_;
   ColouredOrder colours_;
-  // A triangle listed in a bucket: its box and the cell of the box's low
-  // corner stored beside its index, so a query reads one bucket's entries
-  // in order instead of fetching each triangle's box.
+  // A triangle listed in a bucket: its box stored beside its index, so a
+  // query reads one bucket's entries in order instead of fetching each
+  // triangle's box.
   struct BucketEntry {
     double lo[3], hi[3];
-    int low_cell[3];
     int triangle;
   };
   std::vector<int> bucket_offsets_;

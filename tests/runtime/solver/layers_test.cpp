@@ -8,6 +8,7 @@
 #include <Eigen/Geometry>
 
 #include "runtime/solver/cloth_solver.h"
+#include "runtime/solver/constraints.h"
 #include "runtime/solver/metrics.h"
 #include "runtime/solver/self_collision.h"
 #include "runtime/solver/thread_pool.h"
@@ -235,4 +236,58 @@ TEST(SelfContactSearch, EachCandidatePairIsListedOnce) {
     EXPECT_EQ(std::adjacent_find(pairs.begin(), pairs.end()), pairs.end()) << "a pair listed twice, trial " << trial;
   }
   EXPECT_GT(checked, 1000);
+}
+
+// The search misses no pair of layers closer than the thickness, wherever
+// the cells fall and however large a vertex's box is: two crumpled 21 x 21
+// sheets 2.5 mm apart (thickness 3 mm), the upper one shifted by a third
+// of an edge, one vertex in four about to move up to 30 cm (its query box
+// spans many cells and is read shrunk), the rest nearly still (their boxes
+// fit the one cell they read). Every vertex of one sheet within the
+// thickness of a triangle of the other is paired with it, by brute force.
+TEST(SelfContactSearch, FindsEveryPairOfLayersWithinTheThickness) {
+  const int n = 21;
+  const double edge = 0.02, gap = 0.0025, thickness = 0.003;
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> crumple(-0.004, 0.004), far(-0.3, 0.3), still(-1e-4, 1e-4);
+  int close_pairs = 0;
+  for (int trial = 0; trial < 10; ++trial) {
+    std::vector<Eigen::Vector3d> x, x_end;
+    std::vector<std::array<int, 3>> tris;
+    for (int layer = 0; layer < 2; ++layer)
+      for (int j = 0; j < n; ++j)
+        for (int i = 0; i < n; ++i) {
+          const double bump = 0.01 * std::sin(0.7 * i + 0.3 * trial) * std::cos(0.5 * j);
+          x.emplace_back(edge * i + layer * edge / 3, bump + layer * gap + 0.2 * crumple(rng), edge * j);
+          const bool fast = (i * 3 + j * 5 + layer + trial) % 4 == 0;
+          x_end.push_back(x.back() + (fast ? Eigen::Vector3d(far(rng), far(rng), far(rng))
+                                           : Eigen::Vector3d(still(rng), still(rng), still(rng))));
+        }
+    for (int layer = 0; layer < 2; ++layer)
+      for (int j = 0; j + 1 < n; ++j)
+        for (int i = 0; i + 1 < n; ++i) {
+          const int a = layer * n * n + j * n + i;
+          tris.push_back({a, a + 1, a + n + 1});
+          tris.push_back({a, a + n + 1, a + n});
+        }
+    drape::runtime::ThreadPool pool(2);
+    drape::runtime::SelfCollision search;
+    search.build(x, x_end, tris, 0.002, thickness, pool);
+    std::vector<std::pair<int, int>> listed;
+    for (const auto& c : search.contacts()) listed.emplace_back(c.vertex, c.triangle);
+    std::sort(listed.begin(), listed.end());
+    for (int p = 0; p < static_cast<int>(x.size()); ++p)
+      for (int t = 0; t < static_cast<int>(tris.size()); ++t) {
+        const auto& tri = tris[static_cast<size_t>(t)];
+        if ((p < n * n) == (tri[0] < n * n)) continue;  // the same sheet
+        const Eigen::Vector3d b = drape::runtime::closest_point_barycentric(x[static_cast<size_t>(p)], x[tri[0]], x[tri[1]], x[tri[2]]);
+        const Eigen::Vector3d q = b[0] * x[tri[0]] + b[1] * x[tri[1]] + b[2] * x[tri[2]];
+        if ((x[static_cast<size_t>(p)] - q).norm() >= thickness) continue;
+        ++close_pairs;
+        EXPECT_TRUE(std::binary_search(listed.begin(), listed.end(), std::make_pair(p, t)))
+            << "vertex " << p << " and triangle " << t << " are " << (x[static_cast<size_t>(p)] - q).norm() * 1000
+            << " mm apart and not paired, trial " << trial;
+      }
+  }
+  EXPECT_GT(close_pairs, 2000);
 }
