@@ -41,6 +41,11 @@ struct LiveTrack {
   // track that cannot go on waits until it is released, and is reported.
   double lag = 0;
   bool reported_lag = false;
+  // How taut the cloth was at the held nodes when the track took hold of
+  // them: a grip that already carries the cloth's weight (the toga's whole
+  // length hangs from the band gathered on line C) starts stretched, and
+  // the hands wait only for what their move adds to that.
+  double start_strain = 0;
   // A lay: its spiral, and how far each node was at the start from where
   // the lay begins (faded out as the laying gets going).
   std::shared_ptr<const sched::LayPath> lay;
@@ -338,6 +343,19 @@ bool Play(const sched::Schedule& schedule, const Collider& body, PatternSource& 
   // Past this the hands wait; a finished track still this taut at a node is
   // reported as pulling the cloth too long.
   const double yield_strain = 2 * mat.strain_limit + 0.02;
+  // Where a track's hands give: that much more than the grip had when the
+  // track took hold. (Allowing only the strain limit more than that, the
+  // toga's band stopped short of the left shoulder again, 2.9 s waited, and
+  // blew up at 7.2 s; a tuck chained after a pass, which takes over a grip
+  // the pass left taut, now pulls further before it waits: the tucked-back
+  // dhoti's worst edge went from 67 % to 117 % at 5 cm.)
+  auto gives_at = [&](const LiveTrack& lt) { return yield_strain + lt.start_strain; };
+  // How far the hands of a track let the cloth stretch, in words.
+  auto give_text = [&](const LiveTrack& lt) {
+    const double at = gives_at(lt) * 100;
+    if (lt.start_strain < 0.005) return fmt::format("{:.0f}%", at);
+    return fmt::format("{:.0f}% (it was {:.0f}% long there when they took hold)", at, lt.start_strain * 100);
+  };
   auto last_progress = Clock::now();
   EtaEstimator eta;
   RunawayWatch runaway;
@@ -360,6 +378,7 @@ bool Play(const sched::Schedule& schedule, const Collider& body, PatternSource& 
         for (int n : tr.nodes) lt.start_centre += pos[lt.offset + static_cast<size_t>(n)];
         lt.start_centre /= static_cast<double>(tr.nodes.size());
         for (int n : tr.nodes) lt.captured.push_back(pos[lt.offset + static_cast<size_t>(n)] - lt.start_centre);
+        lt.start_strain = held_strain(lt);
         if (!tr.from_current && !tr.waypoints.empty()) lt.start_centre = tr.waypoints.front();
         lt.joined = join_path(tr, lt.start_centre, kJoinMargin);
         if (auto clear = approach_clear_of(body, lt.joined ? *lt.joined : tr, lt.start_centre, lt.captured)) lt.joined = clear;
@@ -401,7 +420,7 @@ bool Play(const sched::Schedule& schedule, const Collider& body, PatternSource& 
       }
       const double te0 = std::max(t0, tr.start) - lt.lag;
       if (tr.verb != "place" && te0 < tr.end &&
-          held_strain(lt) > yield_strain) {
+          held_strain(lt) > gives_at(lt)) {
         lt.lag += t1 - std::max(t0, tr.start);
       }
       const double te1 = t1 - lt.lag;
@@ -409,11 +428,26 @@ bool Play(const sched::Schedule& schedule, const Collider& body, PatternSource& 
         lt.reported_lag = true;
         r.problems.push_back({tr.id, tr.source,
                               fmt::format("`{}` waited {:.1f} s in all where the cloth was taut (the hands gave rather "
-                                          "than stretch it more than {:.0f}%): give it more cloth or more time",
-                                          tr.verb, lt.lag, yield_strain * 100)});
+                                          "than stretch it more than {}): give it more cloth or more time",
+                                          tr.verb, lt.lag, give_text(lt))});
       }
       targets_at(lt, te0, &a);
       targets_at(lt, te1, &b);
+      // Cloth slid along a limb rides on it: no target of a slide is deeper
+      // in the body than the cloth's thickness. A held node is pinned hard,
+      // so the toga's band, carried up the arm with its shape kept and part
+      // of it in the arm, pressed the cloth round it against the body's
+      // contact until it blew up (at the elbow, 5.4 s into the toga at
+      // 5 cm). Only a slide's: lifting every hand's target out of the body
+      // along its normal sent the nodes of a pass between the legs to
+      // either side of a thigh (the tucked-back dhoti blew up at 4.4 s).
+      if (tr.verb == "slide")
+        for (auto* set : {&a, &b})
+          for (auto& q : *set) {
+            Eigen::Vector3d nrm;
+            const double d = body.distance(q, &nrm);
+            if (d < mat.thickness && nrm.squaredNorm() > 0.25) q += (mat.thickness - d) * nrm.normalized();
+          }
       // DRAPE_TRACE_TRACK=ID: where that track wants its nodes and where they are, every 6th frame.
       if (std::getenv("DRAPE_TRACE_TRACK") && std::atoi(std::getenv("DRAPE_TRACE_TRACK")) == tr.id && k % 6 == 0) {
         Eigen::Vector3d tc = Eigen::Vector3d::Zero(), ac = Eigen::Vector3d::Zero();
@@ -436,7 +470,7 @@ bool Play(const sched::Schedule& schedule, const Collider& body, PatternSource& 
           worst = std::max(worst, (pos[lt.offset + static_cast<size_t>(tr.nodes[i])] - b[i]).norm());
         double strain = 0;
         for (int n : tr.nodes) strain = std::max(strain, strain_at(lt.offset + static_cast<size_t>(n)));
-        if (strain > yield_strain) {
+        if (strain > gives_at(lt)) {
           r.problems.push_back({tr.id, tr.source,
                                 fmt::format("`{}` pulls the cloth {:.0f}% long where it holds it (the limit is {:.0f}%): "
                                             "the target is farther than the cloth can reach",
@@ -510,8 +544,8 @@ bool Play(const sched::Schedule& schedule, const Collider& body, PatternSource& 
     if (r.simulated_seconds - lt.lag >= tr.end) continue;
     r.problems.push_back({tr.id, tr.source,
                           fmt::format("`{}` stopped short: the hands waited {:.1f} s rather than stretch the cloth more "
-                                      "than {:.0f}%, and the target is farther than the cloth can reach",
-                                      tr.verb, lt.lag, yield_strain * 100)});
+                                      "than {}, and the target is farther than the cloth can reach",
+                                      tr.verb, lt.lag, give_text(lt))});
   }
 
   // Gather the result per garment, with the strain settled within its limit.

@@ -340,6 +340,61 @@ TEST(Player, HandsGiveRatherThanStretchTheCloth) {
   EXPECT_TRUE(told) << "the report says the pull stopped short";
 }
 
+// Hands that take hold of cloth already taut (the toga's band, gathered on
+// line C, carries the whole toga's weight) wait only for what their own
+// move adds: a cloth held 15 % long between its two side edges (more than
+// the 2 × 5 % + 2 % at which hands give) has its right edge carried 10 cm
+// up, which stretches it 1 % more. Measured against the cloth's slack rest, the
+// hands would wait the whole second and never get there.
+TEST(Player, HandsThatTakeHoldOfTautClothStillMoveIt) {
+  sched::Schedule s = flat_cloth(1.0);
+  for (auto& p : s.garments[0].initial_positions) p.x() *= 1.15;
+  sched::Track hold = drive(s, "edge.left", "pin", 0, 0);
+  hold.source = {"taut.drape", 2, 1, "pin ..."};
+  s.tracks.push_back(hold);
+  sched::Track lift = drive(s, "edge.right", "lift", 0, 1.0);
+  lift.id = 2;
+  Eigen::Vector3d from = Eigen::Vector3d::Zero();
+  for (int n : lift.nodes) from += s.garments[0].initial_positions[static_cast<size_t>(n)];
+  from /= static_cast<double>(lift.nodes.size());
+  const Eigen::Vector3d to = from + Eigen::Vector3d(0, 0.1, 0);
+  lift.waypoints = {to};
+  lift.source = {"taut.drape", 3, 1, "lift ..."};
+  s.tracks.push_back(lift);
+  s.duration = 1.5;
+  DrapeResult r;
+  ASSERT_TRUE(play_in_air(s, &r));
+  Eigen::Vector3d at = Eigen::Vector3d::Zero();
+  for (int n : lift.nodes) at += r.garments[0].positions[static_cast<size_t>(n)];
+  at /= static_cast<double>(lift.nodes.size());
+  EXPECT_LT((at - to).norm(), 0.02) << "the right edge stayed at " << at.transpose() << ", for " << to.transpose();
+  for (const auto& p : r.problems)
+    EXPECT_EQ(p.message.find("hands waited"), std::string::npos) << p.message;
+}
+
+// Cloth slid along a limb rides on it: a slide whose path runs 1 cm inside
+// the body (a ball here) holds its nodes on the surface, a thickness out,
+// instead of pinning them inside where the body's contact cannot reach.
+TEST(Player, ASlideHoldsItsClothOnTheLimbNotInIt) {
+  const Eigen::Vector3d centre(0, 0.5, 0);
+  const double radius = 0.15;
+  Sphere ball(centre, radius);
+  sched::Schedule s = flat_cloth(1.0);
+  sched::Track slide = drive(s, "corner.top_left", "slide", 0, 0.5);
+  slide.waypoints = {centre + Eigen::Vector3d(0, radius - 0.01, 0)};
+  s.tracks.push_back(slide);
+  s.duration = 0.8;
+  DrapeResult r;
+  PatternLibrary lib;
+  std::string err;
+  ASSERT_TRUE(Play(s, ball, lib, PlayOptions{}, &r, &err)) << err;
+  const double thickness = s.garments[0].material.thickness;
+  for (int n : slide.nodes) {
+    const Eigen::Vector3d& p = r.garments[0].positions[static_cast<size_t>(n)];
+    EXPECT_GT(ball.distance(p, nullptr), 0.9 * thickness) << "node " << n << " at " << p.transpose();
+  }
+}
+
 TEST(Player, SameInputsGiveIdenticalOutput) {
   sched::Schedule s = flat_cloth(0.55);
   s.duration = 0.8;
