@@ -340,8 +340,9 @@ bool Play(const sched::Schedule& schedule, const Collider& body, PatternSource& 
     for (int n : lt.track->nodes) sum += strain_at(lt.offset + static_cast<size_t>(n));
     return lt.track->nodes.empty() ? 0.0 : sum / static_cast<double>(lt.track->nodes.size());
   };
-  // Past this the hands wait; a finished track still this taut at a node is
-  // reported as pulling the cloth too long.
+  // Past this, on cloth that was slack where they took hold, the hands
+  // wait; a finished track still this taut at a node is reported as pulling
+  // the cloth too long.
   const double yield_strain = 2 * mat.strain_limit + 0.02;
   // Where a track's hands give: that much more than the grip had when the
   // track took hold. (Allowing only the strain limit more than that, the
