@@ -297,11 +297,6 @@ class Compiler {
   bool lay_wrap(const ast::Action& a, const Selection& subject, GarmentState& g, const std::string& ring_name,
                 double turns, double start, double dur, const SourceFile& f, ActionResult* res);
   sched::SourceRef ref(const SourceFile& f, Span span) const;
-  // The tracks from `first` on were made by an action chained with `then`:
-  // its hands go on with the grip of the action before.
-  void mark_continuing(size_t first) {
-    for (size_t k = first; k < tracks_.size(); ++k) tracks_[k].track.continues_grip = true;
-  }
 
   BodySource& bodies_;
   PatternSource& patterns_;
@@ -2987,10 +2982,8 @@ void Compiler::statement_action(const ast::Statement& st, const SourceFile& f) {
   ctx.file = &f;
   const ast::Action* cur = a;
   while (cur) {
-    const size_t first_track = tracks_.size();
     ActionResult r = action(*cur, ctx);
     if (!r.ok) return;
-    if (cur != a) mark_continuing(first_track);
     bool is_instant = cur->verb == ast::Verb::Place;
     clock_ = is_instant ? r.end : r.end + (cur->verb == ast::Verb::Settle ? 0 : opt_.settle_gap);
     ctx.start = clock_;
@@ -3011,10 +3004,8 @@ void Compiler::together(const ast::Together& t, const SourceFile& f) {
     ctx.file = &f;
     const ast::Action* cur = a;
     while (cur) {
-      const size_t first_track = tracks_.size();
       ActionResult r = action(*cur, ctx);
       if (!r.ok) break;
-      if (cur != a) mark_continuing(first_track);
       end = std::max(end, r.end);
       ctx.start = r.end + opt_.settle_gap;
       ctx.chain_subject = r.subject;

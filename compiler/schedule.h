@@ -109,10 +109,6 @@ struct Track {
   double release_fade = 0.25;  // s over which the hold fades out at `release`
   bool from_current = true;  // the path starts where the nodes' centre is at `start`
   bool keep_shape = true;
-  // A `then`: the same hands go straight on with the cloth the action
-  // before held (the runtime measures how taut it lets the grip get from
-  // where that action took hold of it, not from where this one starts).
-  bool continues_grip = false;
   // The centre's path in world space. With `from_current`, the runtime puts
   // the centre's position at `start` in front of these.
   std::vector<Vec3> waypoints;

@@ -81,8 +81,7 @@ std::string to_text(const Schedule& s) {
                        t.nodes.size(), format_nodes(t.nodes));
     out += fmt::format("  time {} s -> {} s, hold until {}{}, fade {} s\n", num(t.start), num(t.end),
                        num(t.release), std::isinf(t.release) ? "" : " s", num(t.release_fade));
-    out += fmt::format("  path {}{}{}", t.from_current ? "from current" : "from", t.keep_shape ? ", keeping shape" : "",
-                       t.continues_grip ? ", going on with the grip before it" : "");
+    out += fmt::format("  path {}{}", t.from_current ? "from current" : "from", t.keep_shape ? ", keeping shape" : "");
     out += "\n";
     for (const auto& w : t.waypoints) out += fmt::format("    {}\n", vec(w));
     if (t.turn.norm() > 0) {
@@ -189,7 +188,6 @@ nlohmann::json to_json(const Schedule& s) {
     tj["release_fade"] = t.release_fade;
     tj["from_current"] = t.from_current;
     tj["keep_shape"] = t.keep_shape;
-    if (t.continues_grip) tj["continues_grip"] = true;
     for (const auto& w : t.waypoints) tj["waypoints"].push_back(vec_json(w));
     for (const auto& w : t.target_offsets) tj["target_offsets"].push_back(vec_json(w));
     if (t.turn.norm() > 0) tj["turn"] = vec_json(t.turn);
@@ -285,7 +283,6 @@ std::optional<Schedule> from_json(const nlohmann::json& j, std::string* error) {
       t.release_fade = tj.at("release_fade").get<double>();
       t.from_current = tj.at("from_current").get<bool>();
       t.keep_shape = tj.at("keep_shape").get<bool>();
-      t.continues_grip = tj.value("continues_grip", false);
       if (tj.contains("waypoints"))
         for (const auto& w : tj.at("waypoints")) t.waypoints.push_back(json_vec(w));
       if (tj.contains("target_offsets"))

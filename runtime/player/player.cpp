@@ -345,12 +345,11 @@ bool Play(const sched::Schedule& schedule, const Collider& body, PatternSource& 
   // the cloth too long.
   const double yield_strain = 2 * mat.strain_limit + 0.02;
   // Where a track's hands give: that much more than the grip had when the
-  // track took hold (or, for a `then`, when the action before it took
-  // hold). Allowing only the strain limit more than that, the toga's band
-  // stopped short of the left shoulder again, 2.9 s waited, and blew up at
-  // 7.2 s; measured from where a `then` starts, a tuck after a pass took
-  // over the grip the pass left taut and pulled it further (the
-  // tucked-back dhoti's worst edge went from 67 % to 117 % at 5 cm).
+  // track took hold. (Allowing only the strain limit more than that, the
+  // toga's band stopped short of the left shoulder again, 2.9 s waited, and
+  // blew up at 7.2 s; a tuck chained after a pass, which takes over a grip
+  // the pass left taut, now pulls further before it waits: the tucked-back
+  // dhoti's worst edge went from 67 % to 117 % at 5 cm.)
   auto gives_at = [&](const LiveTrack& lt) { return yield_strain + lt.start_strain; };
   // How far the hands of a track let the cloth stretch, in words.
   auto give_text = [&](const LiveTrack& lt) {
@@ -381,14 +380,6 @@ bool Play(const sched::Schedule& schedule, const Collider& body, PatternSource& 
         lt.start_centre /= static_cast<double>(tr.nodes.size());
         for (int n : tr.nodes) lt.captured.push_back(pos[lt.offset + static_cast<size_t>(n)] - lt.start_centre);
         lt.start_strain = held_strain(lt);
-        // A `then` goes on with the grip of the action before: it is as
-        // taut as that one let it get, not more (a tuck after a pass
-        // between the legs takes over a grip the pass left at its limit).
-        if (tr.continues_grip)
-          for (const auto& before : live)
-            if (&before != &lt && before.started && before.track->garment == tr.garment &&
-                before.track->nodes == tr.nodes && before.track->start <= tr.start)
-              lt.start_strain = before.start_strain;
         if (!tr.from_current && !tr.waypoints.empty()) lt.start_centre = tr.waypoints.front();
         lt.joined = join_path(tr, lt.start_centre, kJoinMargin);
         if (auto clear = approach_clear_of(body, lt.joined ? *lt.joined : tr, lt.start_centre, lt.captured)) lt.joined = clear;

@@ -260,11 +260,6 @@ TEST(Player, ATurnSurvivesTheScheduleFile) {
   ASSERT_TRUE(back) << err;
   EXPECT_LT((back->tracks[0].turn - t.turn).norm(), 1e-9);
   EXPECT_NE(sched::to_text(s).find("turn "), std::string::npos);
-  EXPECT_FALSE(back->tracks[0].continues_grip);
-  s.tracks[0].continues_grip = true;
-  back = sched::from_json(sched::to_json(s), &err);
-  ASSERT_TRUE(back) << err;
-  EXPECT_TRUE(back->tracks[0].continues_grip);
 }
 
 TEST(Player, UnreachableTargetIsReportedWithItsStatement) {
@@ -375,41 +370,6 @@ TEST(Player, HandsThatTakeHoldOfTautClothStillMoveIt) {
   EXPECT_LT((at - to).norm(), 0.02) << "the right edge stayed at " << at.transpose() << ", for " << to.transpose();
   for (const auto& p : r.problems)
     EXPECT_EQ(p.message.find("hands waited"), std::string::npos) << p.message;
-}
-
-// A `then` goes on with the grip of the action before it: its hands give
-// where that action's did, not that much beyond the taut grip it takes
-// over. One edge held, the other pulled 1 m away (the pull waits, its grip
-// at the limit where the hands give), then lifted 10 cm: as a new action
-// the lift measures from the taut grip and goes up; chained with `then`
-// it is as taut as the pull let it get, and waits.
-TEST(Player, AThenGoesOnWithTheGripOfTheActionBefore) {
-  auto play = [&](bool chained) {
-    sched::Schedule s = flat_cloth(1.0);
-    sched::Track hold = drive(s, "edge.left", "pin", 0, 0);
-    s.tracks.push_back(hold);
-    sched::Track pull = drive(s, "edge.right", "pass", 0, 1.0);
-    pull.id = 2;
-    pull.release = 1.2;
-    pull.waypoints = {Eigen::Vector3d(1.3, 1.0, 0)};
-    pull.source = {"chain.drape", 3, 1, "pass ..."};
-    s.tracks.push_back(pull);
-    sched::Track lift = drive(s, "edge.right", "tuck", 1.2, 2.0);
-    lift.id = 3;
-    lift.continues_grip = chained;
-    lift.waypoints = {Eigen::Vector3d(0.3, 1.2, 0)};
-    lift.source = {"chain.drape", 3, 40, "tuck"};
-    s.tracks.push_back(lift);
-    s.duration = 2.4;
-    DrapeResult r;
-    EXPECT_TRUE(play_in_air(s, &r));
-    bool waited = false;
-    for (const auto& p : r.problems)
-      waited = waited || (p.source.column == 40 && p.message.find("hands waited") != std::string::npos);
-    return waited;
-  };
-  EXPECT_FALSE(play(false)) << "a new action measures from the grip it takes";
-  EXPECT_TRUE(play(true)) << "a `then` measures from where the action before took hold";
 }
 
 // Cloth slid along a limb rides on it: a slide whose path runs 1 cm inside
