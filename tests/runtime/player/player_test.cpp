@@ -70,13 +70,19 @@ sched::Track drive(const sched::Schedule& s, const std::string& name, const std:
   return t;
 }
 
+// Plays `s` on `body`.
+::testing::AssertionResult play_on(const Collider& body, const sched::Schedule& s, DrapeResult* r,
+                                   const PlayOptions& po = {}) {
+  PatternLibrary lib;
+  std::string err;
+  if (Play(s, body, lib, po, r, &err)) return ::testing::AssertionSuccess();
+  return ::testing::AssertionFailure() << err;
+}
+
 // Plays `s` on a far-away body (the cloth hangs in the air).
 ::testing::AssertionResult play_in_air(const sched::Schedule& s, DrapeResult* r, const PlayOptions& po = {}) {
   Sphere far_away(Eigen::Vector3d(0, -10, 0), 0.1);
-  PatternLibrary lib;
-  std::string err;
-  if (Play(s, far_away, lib, po, r, &err)) return ::testing::AssertionSuccess();
-  return ::testing::AssertionFailure() << err;
+  return play_on(far_away, s, r, po);
 }
 
 TEST(Player, DrivenNodesFollowTheirPathAndHold) {
@@ -151,13 +157,11 @@ TEST(Player, ACornerTakenToAPlannedPathGoesRoundTheBodyNotThroughIt) {
   s.tracks.push_back(t);
   s.duration = 1.6;
   Sphere ball(centre, 0.1);
-  PatternLibrary lib;
   DrapeResult r;
-  std::string err;
   PlayOptions po;
   po.threads = 1;
   po.record_fps = 60;
-  ASSERT_TRUE(Play(s, ball, lib, po, &r, &err)) << err;
+  ASSERT_TRUE(play_on(ball, s, &r, po));
   double nearest = 1e9;
   for (const auto& frame : r.garments[0].frames)
     nearest = std::min(nearest, (frame[static_cast<size_t>(t.nodes[0])] - centre).norm());
@@ -172,7 +176,7 @@ TEST(Player, ACornerTakenToAPlannedPathGoesRoundTheBodyNotThroughIt) {
   s2.duration = 1.6;
   Sphere ball2(Eigen::Vector3d(0.0, 1.0, -0.6), 0.05);
   DrapeResult r2;
-  ASSERT_TRUE(Play(s2, ball2, lib, po, &r2, &err)) << err;
+  ASSERT_TRUE(play_on(ball2, s2, &r2, po));
   // Its centre goes straight from where the edge was when the track began
   // (it fell for 0.2 s before) to where the path begins.
   const auto& frames = r2.garments[0].frames;
@@ -209,10 +213,8 @@ TEST(Player, ClothDroppedOnASphereRestsOnItWithoutPenetration) {
   sched::Schedule s = flat_cloth(0.55);
   s.duration = 2.5;
   Sphere ball(Eigen::Vector3d(0, 0.3, 0), 0.2);
-  PatternLibrary lib;
   DrapeResult r;
-  std::string err;
-  ASSERT_TRUE(Play(s, ball, lib, PlayOptions{}, &r, &err)) << err;
+  ASSERT_TRUE(play_on(ball, s, &r));
   EXPECT_EQ(r.penetration_count, 0);
   EXPECT_EQ(r.self_intersections, 0);
   EXPECT_LT(r.strain_max, s.garments[0].material.strain_limit + 0.01);
@@ -297,9 +299,7 @@ TEST(Player, ATargetInsideTheBodyIsReportedNodeByNodeNotByTheCentre) {
     s.tracks.push_back(t);
     s.duration = 0.1;
     DrapeResult r;
-    PatternLibrary lib;
-    std::string err;
-    EXPECT_TRUE(Play(s, ball, lib, PlayOptions{}, &r, &err)) << err;
+    EXPECT_TRUE(play_on(ball, s, &r));
     return r;
   };
   DrapeResult round_it = play(0.25);
@@ -385,9 +385,7 @@ TEST(Player, ASlideHoldsItsClothOnTheLimbNotInIt) {
   s.tracks.push_back(slide);
   s.duration = 0.8;
   DrapeResult r;
-  PatternLibrary lib;
-  std::string err;
-  ASSERT_TRUE(Play(s, ball, lib, PlayOptions{}, &r, &err)) << err;
+  ASSERT_TRUE(play_on(ball, s, &r));
   const double thickness = s.garments[0].material.thickness;
   for (int n : slide.nodes) {
     const Eigen::Vector3d& p = r.garments[0].positions[static_cast<size_t>(n)];
@@ -399,12 +397,9 @@ TEST(Player, SameInputsGiveIdenticalOutput) {
   sched::Schedule s = flat_cloth(0.55);
   s.duration = 0.8;
   Sphere ball(Eigen::Vector3d(0, 0.3, 0), 0.2);
-  PatternLibrary lib;
   DrapeResult a, b;
-  std::string err;
-  PlayOptions po;
-  ASSERT_TRUE(Play(s, ball, lib, po, &a, &err));
-  ASSERT_TRUE(Play(s, ball, lib, po, &b, &err));
+  ASSERT_TRUE(play_on(ball, s, &a));
+  ASSERT_TRUE(play_on(ball, s, &b));
   ASSERT_EQ(a.garments[0].positions.size(), b.garments[0].positions.size());
   for (size_t i = 0; i < a.garments[0].positions.size(); ++i)
     EXPECT_EQ(a.garments[0].positions[i], b.garments[0].positions[i]) << i;
