@@ -1601,7 +1601,8 @@ bool Compiler::check_clauses(const ast::Action& a, const SourceFile& f) {
     case ast::Verb::Slide: need({"along"}, "slide C along left_arm to shoulder.left"); break;
     case ast::Verb::Wrap:
       need({"around"}, "wrap sari.end.left around waist turns 3");
-      need({"turns"}, "wrap sari.end.left around waist turns 3");
+      // Chained to a tuck, a wrap may go on until the end is reached.
+      if (!(a.then && a.then->verb == ast::Verb::Tuck)) need({"turns"}, "wrap sari.end.left around waist turns 3");
       break;
     case ast::Verb::Pass:
       need({"between legs"}, "pass dhoti.end.left between legs to waist.back");
@@ -2149,8 +2150,12 @@ bool Compiler::lay_wrap(const ast::Action& a, const Selection& subject, GarmentS
     lay.drop.push_back(uv.y() - rb.v_top);
     free_len = std::max(free_len, d);
   }
-  const double wanted = sched::LayPath(lay).length_for_turns(turns);
+  // `turns` 0: as far as the cloth goes (no `turns` given).
+  const double wanted = turns > 0 ? sched::LayPath(lay).length_for_turns(turns) : free_len;
   lay.length = std::min(wanted, free_len);
+  if (turns <= 0 && !clause(a, "over")) {
+    t.end = start + 2.5 * std::max(0.25, free_len / sched::LayPath(lay).length_for_turns(1.0));
+  }
   // `wrap ... then tuck`: the end is tucked in, so the wrap goes on round
   // until it is reached (a dresser does not leave a loose length to tuck).
   if (a.then && a.then->verb == ast::Verb::Tuck) lay.length = free_len;
@@ -2606,14 +2611,17 @@ ActionResult Compiler::action(const ast::Action& a, ActionContext ctx) {
       std::string ring_name;
       const ast::Clause* c = clause(a, "around");
       auto ring = c && c->value ? expect_landmark(*c->value, f, &ring_name, Landmark::Kind::Ring) : std::nullopt;
-      auto turns = clause(a, "turns") && clause(a, "turns")->value
+      // Without `turns` (only when chained to a tuck): as far as the cloth goes.
+      const bool as_far_as_it_goes = !clause(a, "turns");
+      auto turns = as_far_as_it_goes ? std::optional<double>(0.0)
+                   : clause(a, "turns")->value
                        ? expect_quantity(eval(*clause(a, "turns")->value, f), Dimension::none(), "`turns`", f)
                        : std::nullopt;
       if (!ring || !turns) {
         res.ok = false;
         return res;
       }
-      if (*turns <= 0 || *turns > 10) {
+      if (!as_far_as_it_goes && (*turns <= 0 || *turns > 10)) {
         diags_.error(&f, clause(a, "turns")->value->span, "D0305", "`turns` must be above 0 and at most 10");
         res.ok = false;
         return res;
@@ -2637,6 +2645,13 @@ ActionResult Compiler::action(const ast::Action& a, ActionContext ctx) {
       }
       if (!clause(a, "over")) dur = 2.5 * *turns;
       if (lay_wrap(a, *subject, *g, ring_name, *turns, start, dur, f, &res)) return res;
+      if (as_far_as_it_goes) {
+        diags_.error(&f, a.verb_ident.span, "D0503", "`wrap` needs `turns` here")
+            .note(fmt::format("only a free end of a band placed round the {} is wrapped on as far as it goes", ring_name))
+            .help(fmt::format("e.g. `wrap ... around {} turns 1 then tuck ...`", ring_name));
+        res.ok = false;
+        return res;
+      }
       // The held nodes go round at their own height; the ring gives the shape
       // and the body keeps them clear where it is wider (hips).
       Landmark at_height = *ring;

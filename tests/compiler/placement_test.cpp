@@ -275,6 +275,40 @@ TEST(Placement, AWrapThatNeedsMoreClothThanIsFreeWarns) {
   EXPECT_NEAR(wrap->lay->length, 2.01, 0.01);
 }
 
+// Chained to a tuck, a wrap may leave out `turns`: it goes on as far as the
+// cloth goes (the 2.01 m free of the toy's 3 m cloth, as above), with no
+// warning, over 2.5 s a turn; without the tuck, or on an end that is not
+// laid onto a band round the same ring, `turns` is still needed.
+TEST(Placement, AWrapChainedToATuckGoesAsFarAsTheClothGoes) {
+  auto c = compile_text("garment sari = rectangle(3 m, 0.8 m)\n"
+                        "place sari around waist leaving sari.end.left free\n"
+                        "wrap sari.end.left around waist then tuck at waist.front\n");
+  ASSERT_TRUE(c.schedule) << c.diagnostics;
+  EXPECT_EQ(c.diagnostics.find("D0508"), std::string::npos) << c.diagnostics;
+  const sched::Track* wrap = first_track(*c.schedule, "wrap");
+  ASSERT_NE(wrap, nullptr);
+  ASSERT_TRUE(wrap->lay.has_value());
+  EXPECT_NEAR(wrap->lay->length, 2.01, 0.01);
+  const double turns = wrap->lay->length / sched::LayPath(*wrap->lay).length_for_turns(1.0);
+  EXPECT_NEAR(wrap->end - wrap->start, 2.5 * turns, 1e-9);
+
+  auto untucked = compile_text("garment sari = rectangle(3 m, 0.8 m)\n"
+                               "place sari around waist leaving sari.end.left free\n"
+                               "wrap sari.end.left around waist\n");
+  EXPECT_FALSE(untucked.schedule);
+  EXPECT_NE(untucked.diagnostics.find("test.drape:3:1: error[D0503]: `wrap` needs `turns`"), std::string::npos)
+      << untucked.diagnostics;
+
+  auto not_laid = compile_text("garment sari = rectangle(3 m, 0.8 m)\n"
+                               "wrap sari.end.left around waist then tuck at waist.front\n");
+  EXPECT_FALSE(not_laid.schedule);
+  EXPECT_NE(not_laid.diagnostics.find("test.drape:2:1: error[D0503]: `wrap` needs `turns` here"), std::string::npos)
+      << not_laid.diagnostics;
+  EXPECT_NE(not_laid.diagnostics.find("only a free end of a band placed round the waist is wrapped on as far as it goes"),
+            std::string::npos)
+      << not_laid.diagnostics;
+}
+
 TEST(Placement, AHandGripsTheClothRoundACorner) {
   auto c = compile_text("garment sari = rectangle(3 m, 0.8 m)\n"
                         "  resolution 2.5 cm\n"
