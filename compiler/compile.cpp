@@ -127,6 +127,10 @@ const std::map<std::string, sched::Color>& named_colors() {
   return table;
 }
 
+// A wrapped end tucked `at` a place farther than this from where it comes
+// round (round the body, not down it) gets a warning (D0509).
+constexpr double kTuckAtReach = 0.15;
+
 // Which clauses each verb takes, and which it needs.
 struct VerbSpec {
   ast::Verb verb;
@@ -2569,6 +2573,21 @@ ActionResult Compiler::action(const ast::Action& a, ActionContext ctx) {
         // a hem lifted to a ring all round: it came up outside the cloth
         // already there, and pushed in to the body at its own bearing it
         // would go through the waistband (the lungi blew up so).
+        // Tucked where it is: an `at` somewhere else is not where it goes.
+        if (laid && clause(a, "at") && target_lm->kind == Landmark::Kind::Point) {
+          Vec3 end = Vec3::Zero();
+          for (int nd : subject->nodes) end += g->nominal[static_cast<size_t>(nd)];
+          end /= static_cast<double>(subject->nodes.size());
+          // Round the body, not down it (an end's nodes hang below the tuck).
+          const Vec3 at = target_lm->point;
+          if (const double off = std::hypot(end.x() - at.x(), end.z() - at.z()); off > kTuckAtReach) {
+            diags_.warning(&f, clause(a, "at")->value->span, "D0509",
+                           fmt::format("the wrapped end is tucked in where it comes round, {:.0f} cm from {}",
+                                       100 * off, target_name))
+                .note("a wrapped end cannot be taken anywhere else: it lies on the layers beneath")
+                .help("leave `at` out (`then tuck`), or wrap it so that it comes round there");
+          }
+        }
         t.end = t.start;
         t.waypoints.clear();
         t.target_offsets.clear();

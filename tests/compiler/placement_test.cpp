@@ -309,6 +309,44 @@ TEST(Placement, AWrapChainedToATuckGoesAsFarAsTheClothGoes) {
       << not_laid.diagnostics;
 }
 
+// A schedule's text without the lines that quote the source.
+std::string without_sources(const std::string& text) {
+  std::istringstream in(text);
+  std::string line, out;
+  while (std::getline(in, line))
+    if (line.find("  from test.drape:") == std::string::npos) out += line + "\n";
+  return out;
+}
+
+// A wrapped end is tucked in where it comes round; a tuck `at` a place
+// farther than 15 cm from there says so (D0509), at the place it names.
+TEST(Placement, ATuckAtAPlaceAWrappedEndDoesNotComeRoundToWarns) {
+  auto plain = compile_text("garment sari = rectangle(3 m, 0.8 m)\n"
+                            "place sari around waist leaving sari.end.left free\n"
+                            "wrap sari.end.left around waist turns 1 then tuck\n");
+  ASSERT_TRUE(plain.schedule) << plain.diagnostics;
+  EXPECT_EQ(plain.diagnostics.find("D0509"), std::string::npos) << plain.diagnostics;
+  // Where does the end come round? Tucked at each side of the toy's waist in turn,
+  // it is far from one of them.
+  int warned = 0;
+  for (const char* at : {"waist.front", "waist.back", "waist.left", "waist.right"}) {
+    auto c = compile_text(std::string("garment sari = rectangle(3 m, 0.8 m)\n"
+                                      "place sari around waist leaving sari.end.left free\n"
+                                      "wrap sari.end.left around waist turns 1 then tuck at ") +
+                          at + "\n");
+    ASSERT_TRUE(c.schedule) << c.diagnostics;
+    if (c.diagnostics.find("test.drape:3:54: warning[D0509]: the wrapped end is tucked in where it comes round, ") !=
+        std::string::npos) {
+      ++warned;
+      EXPECT_NE(c.diagnostics.find(std::string(" cm from ") + at), std::string::npos) << c.diagnostics;
+    }
+    // The schedule is the same whatever `at` says (but for the quoted source).
+    EXPECT_EQ(without_sources(sched::to_text(*c.schedule)), without_sources(sched::to_text(*plain.schedule)));
+  }
+  EXPECT_GE(warned, 2);
+  EXPECT_LE(warned, 3);
+}
+
 TEST(Placement, AHandGripsTheClothRoundACorner) {
   auto c = compile_text("garment sari = rectangle(3 m, 0.8 m)\n"
                         "  resolution 2.5 cm\n"
