@@ -127,6 +127,9 @@ const std::map<std::string, sched::Color>& named_colors() {
   return table;
 }
 
+// A wrap without `over` takes this long for each turn it goes round.
+constexpr double kWrapSecondsPerTurn = 2.5;
+
 // A wrapped end tucked `at` a place farther than this from where it comes
 // round (round the body, not down it) gets a warning (D0509).
 constexpr double kTuckAtReach = 0.15;
@@ -2158,7 +2161,7 @@ bool Compiler::lay_wrap(const ast::Action& a, const Selection& subject, GarmentS
   const double wanted = turns > 0 ? sched::LayPath(lay).length_for_turns(turns) : free_len;
   lay.length = std::min(wanted, free_len);
   if (turns <= 0 && !clause(a, "over")) {
-    t.end = start + 2.5 * std::max(0.25, free_len / sched::LayPath(lay).length_for_turns(1.0));
+    t.end = start + kWrapSecondsPerTurn * std::max(0.25, free_len / sched::LayPath(lay).length_for_turns(1.0));
   }
   // `wrap ... then tuck`: the end is tucked in, so the wrap goes on round
   // until it is reached (a dresser does not leave a loose length to tuck).
@@ -2662,7 +2665,7 @@ ActionResult Compiler::action(const ast::Action& a, ActionContext ctx) {
           return res;
         }
       }
-      if (!clause(a, "over")) dur = 2.5 * *turns;
+      if (!clause(a, "over")) dur = kWrapSecondsPerTurn * *turns;
       if (lay_wrap(a, *subject, *g, ring_name, *turns, start, dur, f, &res)) return res;
       if (as_far_as_it_goes) {
         diags_.error(&f, a.verb_ident.span, "D0503", "`wrap` needs `turns` here")
