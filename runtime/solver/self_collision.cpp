@@ -4,6 +4,7 @@
 #include <atomic>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 
 #include "runtime/solver/constraints.h"
 
@@ -17,22 +18,101 @@ inline std::uint32_t cell_hash(int ix, int iy, int iz) {
   return (ux * 73856093u) ^ (uy * 19349663u) ^ (uz * 83492791u);
 }
 
+inline bool overlaps(const Eigen::Vector3d& alo, const Eigen::Vector3d& ahi, const Eigen::Vector3d& blo,
+                     const Eigen::Vector3d& bhi) {
+  return (alo.array() <= bhi.array()).all() && (ahi.array() >= blo.array()).all();
+}
+
+// The unit vector of v, or zero.
+inline Eigen::Vector3d unit_or_zero(const Eigen::Vector3d& v) {
+  const double n = v.norm();
+  return n > 1e-300 ? Eigen::Vector3d(v / n) : Eigen::Vector3d::Zero();
+}
+
 // Boxes of the mean size a single box may span (a 16 x 16 x 16 block), and
 // the candidate triangles kept per vertex (the nearest): both bound the search's cost
 // when the cloth is crumpled into a pile or something has gone wrong.
 constexpr double kMaxCellsPerBox = 4096.0;
 constexpr size_t kMaxPairsPerVertex = 48;
-// The search's layout (see build()): how far triangle boxes are grown, as a
-// multiple of the mean half-size of the vertices' query boxes; the cell
-// size, as a multiple of a mean triangle box so grown; and the hash table's
-// buckets per triangle.
-constexpr double kReachOverMeanQuery = 1.0;
-constexpr double kCellOverGrownBox = 1.5;
-constexpr int kBucketsPerTriangle = 2;
-
-inline int cell_of(double v, double inv_cell) { return static_cast<int>(std::floor(v * inv_cell)); }
+// Patches (SelfCollision::build_patches): how many triangles each is grown
+// to, and how far from one axis the normals of a piece of cloth may turn for
+// it to count as smooth (below 90°: a piece whose normals all stay within
+// θ of one axis is a height field over the plane across it, so two of its
+// points within the thickness of each other are within thickness / cos θ
+// of each other along the cloth, a fraction of an edge).
+constexpr int kTrianglesPerPatch = 24;
+constexpr double kSmoothHalfAngle = 80.0 * 3.14159265358979323846 / 180.0;
 
 }  // namespace
+
+// Cuts the cloth into patches of about kTrianglesPerPatch triangles, each
+// grown breadth-first across edges from the lowest-numbered triangle not yet
+// taken, so a patch is a compact piece of cloth whatever the pattern. Each
+// vertex is owned by the patch of the first of its triangles; two patches
+// are beside each other when they share a vertex.
+void SelfCollision::build_patches(const std::vector<std::array<int, 3>>& triangles, int num_vertices) {
+  const int nt = static_cast<int>(triangles.size());
+  std::vector<std::array<int, 3>> edges;  // (lower vertex, higher vertex, triangle)
+  edges.reserve(3 * static_cast<size_t>(nt));
+  for (int t = 0; t < nt; ++t)
+    for (int k = 0; k < 3; ++k) {
+      const int a = triangles[static_cast<size_t>(t)][static_cast<size_t>(k)];
+      const int b = triangles[static_cast<size_t>(t)][static_cast<size_t>((k + 1) % 3)];
+      edges.push_back({std::min(a, b), std::max(a, b), t});
+    }
+  std::sort(edges.begin(), edges.end());
+  std::vector<std::vector<int>> across(static_cast<size_t>(nt));
+  for (size_t i = 0; i < edges.size();) {
+    size_t j = i;
+    while (j < edges.size() && edges[j][0] == edges[i][0] && edges[j][1] == edges[i][1]) ++j;
+    for (size_t l = i; l < j; ++l)
+      for (size_t r = i; r < j; ++r)
+        if (l != r) across[static_cast<size_t>(edges[l][2])].push_back(edges[r][2]);
+    i = j;
+  }
+  std::vector<int> patch_of(static_cast<size_t>(nt), -1);
+  patch_offsets_.assign(1, 0);
+  patch_triangles_.clear();
+  std::vector<int> grown;
+  for (int seed = 0; seed < nt; ++seed) {
+    if (patch_of[static_cast<size_t>(seed)] >= 0) continue;
+    const int id = static_cast<int>(patch_offsets_.size()) - 1;
+    grown.assign(1, seed);
+    patch_of[static_cast<size_t>(seed)] = id;
+    for (size_t head = 0; head < grown.size() && grown.size() < kTrianglesPerPatch; ++head)
+      for (int u : across[static_cast<size_t>(grown[head])])
+        if (patch_of[static_cast<size_t>(u)] < 0 && grown.size() < kTrianglesPerPatch) {
+          patch_of[static_cast<size_t>(u)] = id;
+          grown.push_back(u);
+        }
+    patch_triangles_.insert(patch_triangles_.end(), grown.begin(), grown.end());
+    patch_offsets_.push_back(static_cast<int>(patch_triangles_.size()));
+  }
+  const int np = static_cast<int>(patch_offsets_.size()) - 1;
+  patches_.assign(static_cast<size_t>(np), Patch{});
+  vertex_patch_.assign(static_cast<size_t>(num_vertices), -1);
+  std::vector<std::vector<int>> patches_at(static_cast<size_t>(num_vertices));
+  for (int id = 0; id < np; ++id)
+    for (int k = patch_offsets_[static_cast<size_t>(id)]; k < patch_offsets_[static_cast<size_t>(id) + 1]; ++k)
+      for (int v : triangles[static_cast<size_t>(patch_triangles_[static_cast<size_t>(k)])]) {
+        if (vertex_patch_[static_cast<size_t>(v)] < 0) vertex_patch_[static_cast<size_t>(v)] = id;
+        auto& at = patches_at[static_cast<size_t>(v)];
+        if (at.empty() || at.back() != id) at.push_back(id);
+      }
+  std::vector<std::vector<int>> beside(static_cast<size_t>(np));
+  for (const auto& at : patches_at)
+    for (int a : at)
+      for (int b : at)
+        if (a != b) beside[static_cast<size_t>(a)].push_back(b);
+  adjacent_offsets_.assign(1, 0);
+  adjacent_.clear();
+  for (auto& list : beside) {
+    std::sort(list.begin(), list.end());
+    list.erase(std::unique(list.begin(), list.end()), list.end());
+    adjacent_.insert(adjacent_.end(), list.begin(), list.end());
+    adjacent_offsets_.push_back(static_cast<int>(adjacent_.size()));
+  }
+}
 
 void SelfCollision::build(const std::vector<Vec3>& x, const std::vector<Vec3>& x_end,
                           const std::vector<std::array<int, 3>>& triangles, double pad, double thickness,
@@ -60,6 +140,7 @@ void SelfCollision::build(const std::vector<Vec3>& x, const std::vector<Vec3>& x
       neighbours_.insert(neighbours_.end(), list.begin(), list.end());
       neighbour_offsets_.push_back(static_cast<int>(neighbours_.size()));
     }
+    build_patches(triangles, nv);
   }
   auto neighbours = [&](int a, int b) {
     return std::binary_search(neighbours_.begin() + neighbour_offsets_[static_cast<size_t>(a)],
@@ -79,6 +160,8 @@ void SelfCollision::build(const std::vector<Vec3>& x, const std::vector<Vec3>& x
   // count.
   triangle_sphere_.resize(static_cast<size_t>(nt));
   triangle_sizes_.resize(static_cast<size_t>(nt));
+  triangle_normals_.resize(3 * static_cast<size_t>(nt));
+  triangle_cone_.resize(static_cast<size_t>(nt));
   pool.parallel_for(nt, [&](int tb, int te) {
   for (int t = tb; t < te; ++t) {
     const auto& tri = triangles[static_cast<size_t>(t)];
@@ -107,6 +190,25 @@ void SelfCollision::build(const std::vector<Vec3>& x, const std::vector<Vec3>& x
     }
     triangle_box_[static_cast<size_t>(t)] = bx;
     triangle_sizes_[static_cast<size_t>(t)][0] = (bx.hi - bx.lo).maxCoeff();
+    // The normal along the straight paths from x to x_end,
+    // n(s) = (e1 + s Δe1) × (e2 + s Δe2), is quadratic in s: in Bernstein
+    // form (1−s)² n_now + 2s(1−s) n_mid + s² n_end, with
+    // n_mid = (e1 × e2_end + e1_end × e2)/2, so it stays in the cone of
+    // those three. How far the pad may turn it more is bounded by the pad
+    // over the triangle's least height.
+    const Vec3 e1 = x[static_cast<size_t>(tri[1])] - x[static_cast<size_t>(tri[0])];
+    const Vec3 e2 = x[static_cast<size_t>(tri[2])] - x[static_cast<size_t>(tri[0])];
+    const Vec3 f1 = x_end[static_cast<size_t>(tri[1])] - x_end[static_cast<size_t>(tri[0])];
+    const Vec3 f2 = x_end[static_cast<size_t>(tri[2])] - x_end[static_cast<size_t>(tri[0])];
+    const Vec3 n_now = e1.cross(e2);
+    Vec3* normals = &triangle_normals_[3 * static_cast<size_t>(t)];
+    normals[0] = unit_or_zero(n_now);
+    normals[1] = unit_or_zero(e1.cross(f2) + f1.cross(e2));
+    normals[2] = unit_or_zero(f1.cross(f2));
+    const double longest = std::sqrt(std::max({e1.squaredNorm(), e2.squaredNorm(), (e2 - e1).squaredNorm()}));
+    const double twice_area = n_now.norm();
+    triangle_cone_[static_cast<size_t>(t)][1] =
+        twice_area > 1e-300 ? pad * longest / twice_area : std::numeric_limits<double>::infinity();
   }
   });
   double extent_sum = 0;  // of the swept, padded boxes
@@ -116,93 +218,185 @@ void SelfCollision::build(const std::vector<Vec3>& x, const std::vector<Vec3>& x
     size_sum += sz[1];
   }
 
-  // Spatial hash of the triangle boxes: a counting sort into buckets, filled
-  // in triangle order so that the lists (and the pairs) are deterministic.
-  // Cells at least the size of a triangle: when most of the cloth rests, the
-  // mean swept box is tiny, and the few boxes that move fast (a thrown end)
-  // would otherwise cover thousands of cells each.
+  // A box spanning more than a few triangles' worth belongs to a runaway
+  // vertex (or a torn cloth): it takes no part in self-contact this step,
+  // so that one bad vertex cannot make the search quadratic.
   const double box_size = std::max({extent_sum / nt, size_sum / nt, 1e-6});
-  // Each triangle is listed in the cells of its box grown by `reach`, the
-  // half-size of a typical vertex's query box: a vertex whose query box is
-  // no larger than that finds every triangle box its own box overlaps in
-  // the one cell holding its box's centre, and reads one bucket instead of
-  // the two to eight its box spans. (A box overlaps another only if its
-  // centre is within its half-size of it.) Larger query boxes read the
-  // cells of their box shrunk by `reach`. The hits are tested against the
-  // triangles' own boxes, so they are the same whatever `reach` is.
-  // Cells 1.5 times a grown box: listing each triangle in more, smaller
-  // cells costs more than the fewer boxes a query then reads (the 128²
-  // bench, 124 searches: 1.7 s at 1.5, 1.7–1.9 s at 1, 2.1 s at 0.6; with
-  // boxes grown by twice the mean query, 1.9–2.4 s; before, with cells
-  // twice the mean box and queries reading every cell their box spans,
-  // 1.8–2.1 s).
-  // (A runaway vertex's box counts as at most a few triangles' size, so
-  // that it cannot make every cell huge.)
-  const double half_cap = 4.0 * std::max(size_sum / nt, 1e-6);
-  double half_sum = 0;
-  for (int p = 0; p < nv; ++p) {
-    const Box& pb = vertex_box_[static_cast<size_t>(p)];
-    const double half = 0.5 * (pb.hi - pb.lo).maxCoeff() + thickness;
-    if (std::isfinite(half)) half_sum += std::min(half, half_cap);
-  }
-  const double reach = kReachOverMeanQuery * half_sum / nv;
-  const double cell = kCellOverGrownBox * (box_size + 2.0 * reach);
-  const double inv_cell = 1.0 / cell;
-  size_t table = 1;
-  while (table < static_cast<size_t>(kBucketsPerTriangle * nt)) table <<= 1;
-  const std::uint32_t mask = static_cast<std::uint32_t>(table - 1);
-  bucket_offsets_.resize(table + 1);
-  // Visits the buckets of the cells a box, grown by `grow` (negative:
-  // shrunk, to no less than its centre), overlaps; a box that is not
-  // finite visits none.
-  auto for_cells = [&](const Box& bx, double grow, auto&& fn) {
-    if (!bx.lo.allFinite() || !bx.hi.allFinite()) return;
-    // A box spanning more cells than a few triangles' worth belongs to a
-    // runaway vertex (or a torn cloth): it takes no part in self-contact
-    // this step, so one bad vertex cannot make the search quadratic.
-    const double span = ((bx.hi - bx.lo).array() / box_size + 2.0).prod();
-    if (span > kMaxCellsPerBox) return;
-    const Vec3 mid = 0.5 * (bx.lo + bx.hi);
-    const Vec3 lo = (bx.lo.array() - grow).min(mid.array()), hi = (bx.hi.array() + grow).max(mid.array());
-    const int x0 = cell_of(lo.x(), inv_cell), x1 = cell_of(hi.x(), inv_cell);
-    const int y0 = cell_of(lo.y(), inv_cell), y1 = cell_of(hi.y(), inv_cell);
-    const int z0 = cell_of(lo.z(), inv_cell), z1 = cell_of(hi.z(), inv_cell);
-    for (int ix = x0; ix <= x1; ++ix)
-      for (int iy = y0; iy <= y1; ++iy)
-        for (int iz = z0; iz <= z1; ++iz) fn(cell_hash(ix, iy, iz) & mask);
+  const double inv_box_size = 1.0 / box_size;
+  auto runaway = [&](const Box& bx) {
+    if (!bx.lo.allFinite() || !bx.hi.allFinite()) return true;
+    return ((bx.hi - bx.lo).array() * inv_box_size + 2.0).prod() > kMaxCellsPerBox;
   };
-  // Each thread counts, then lists, the triangles of its own contiguous
-  // range; a bucket holds the first range's triangles, then the second's,
-  // so its list is in triangle order whatever the thread count.
-  const int hash_chunks = pool.chunks_for(nt);
-  chunk_cursors_.resize(static_cast<size_t>(hash_chunks));
-  pool.parallel_chunks(nt, [&](int c, int first, int last) {
-    auto& count = chunk_cursors_[static_cast<size_t>(c)];
-    count.assign(table, 0);
-    for (int t = first; t < last; ++t)
-      for_cells(triangle_box_[static_cast<size_t>(t)], reach, [&](std::uint32_t h) { ++count[h]; });
-  });
-  int listed = 0;
-  for (size_t h = 0; h < table; ++h) {
-    bucket_offsets_[h] = listed;
-    for (auto& cursor : chunk_cursors_) {
-      const int count = cursor[h];
-      cursor[h] = listed;
-      listed += count;
-    }
-  }
-  bucket_offsets_[table] = listed;
-  bucket_entries_.resize(static_cast<size_t>(listed));
-  pool.parallel_chunks(nt, [&](int c, int first, int last) {
-    auto& cursor = chunk_cursors_[static_cast<size_t>(c)];
-    for (int t = first; t < last; ++t) {
-      const Box& tb = triangle_box_[static_cast<size_t>(t)];
-      const BucketEntry entry{{tb.lo.x(), tb.lo.y(), tb.lo.z()}, {tb.hi.x(), tb.hi.y(), tb.hi.z()}, t};
-      for_cells(tb, reach, [&](std::uint32_t h) { bucket_entries_[static_cast<size_t>(cursor[h]++)] = entry; });
-    }
-  });
 
-  // Query every vertex box (grown by the thickness) against the hash.
+  // Each patch: the box of its triangles, the box of the vertices it owns,
+  // and its normal cone (an axis, and the largest angle to it of any of its
+  // triangles' normals from x to x_end, plus what the pad may add).
+  const int np = static_cast<int>(patches_.size());
+  const double inf = std::numeric_limits<double>::infinity();
+  const Box empty{Vec3::Constant(inf), Vec3::Constant(-inf)};
+  entries_.resize(patch_triangles_.size());
+  pool.parallel_for(np, [&](int pb, int pe) {
+    for (int id = pb; id < pe; ++id) {
+      Patch& patch = patches_[static_cast<size_t>(id)];
+      patch.triangles = empty;
+      patch.vertices = empty;
+      Vec3 sum = Vec3::Zero();
+      const int kb = patch_offsets_[static_cast<size_t>(id)], ke = patch_offsets_[static_cast<size_t>(id) + 1];
+      for (int k = kb; k < ke; ++k) {
+        const int t = patch_triangles_[static_cast<size_t>(k)];
+        const Vec3* normals = &triangle_normals_[3 * static_cast<size_t>(t)];
+        sum += normals[0] + normals[2];
+        const Box& tb = triangle_box_[static_cast<size_t>(t)];
+        TriangleEntry& entry = entries_[static_cast<size_t>(k)];
+        entry.triangle = t;
+        if (runaway(tb)) {
+          for (int d = 0; d < 3; ++d) entry.lo[d] = inf, entry.hi[d] = -inf;
+          continue;
+        }
+        for (int d = 0; d < 3; ++d) entry.lo[d] = tb.lo[d], entry.hi[d] = tb.hi[d];
+        patch.triangles.lo = patch.triangles.lo.cwiseMin(tb.lo);
+        patch.triangles.hi = patch.triangles.hi.cwiseMax(tb.hi);
+      }
+      const Vec3 axis = unit_or_zero(sum);
+      double least_cos = axis.squaredNorm() > 0.0 ? 1.0 : -1.0, most_turn = 0.0;
+      for (int k = kb; k < ke && least_cos > 0.0; ++k) {
+        const int t = patch_triangles_[static_cast<size_t>(k)];
+        const Vec3* normals = &triangle_normals_[3 * static_cast<size_t>(t)];
+        // A triangle folded flat on the way has no normal to bound.
+        if (normals[0].squaredNorm() == 0.0 || normals[2].squaredNorm() == 0.0) least_cos = -1.0;
+        for (int j = 0; j < 3; ++j)
+          if (normals[j].squaredNorm() > 0.0) least_cos = std::min(least_cos, axis.dot(normals[j]));
+        most_turn = std::max(most_turn, triangle_cone_[static_cast<size_t>(t)][1]);
+      }
+      patch.axis = axis;
+      patch.half_angle = least_cos > 0.0 && most_turn < 1.0
+                             ? std::acos(std::min(1.0, least_cos)) + std::atan(most_turn)
+                             : 3.14159265358979323846;
+    }
+  }, 64);
+  for (int p = 0; p < nv; ++p) {
+    const int id = vertex_patch_[static_cast<size_t>(p)];
+    const Box& vb = vertex_box_[static_cast<size_t>(p)];
+    if (id < 0 || runaway(vb)) continue;
+    Box& box = patches_[static_cast<size_t>(id)].vertices;
+    box.lo = box.lo.cwiseMin(Vec3(vb.lo.array() - thickness));
+    box.hi = box.hi.cwiseMax(Vec3(vb.hi.array() + thickness));
+  }
+
+  // The patches whose triangles each patch's vertices are tested against:
+  // those whose boxes meet, less the patch itself and those beside it (they
+  // share a vertex) when the two lie in one smooth piece of cloth, a height
+  // field over one plane, whose close points are neighbours along the cloth.
+  // Broad phase: a hash of the patches' triangle boxes in cells of the
+  // mean patch box; a patch box spanning more than 64 cells (a flapping
+  // corner's) is kept on a short list that every patch reads instead.
+  double extent_total = 0.0;
+  int extent_count = 0;
+  for (const Patch& patch : patches_)
+    if (patch.triangles.lo.x() <= patch.triangles.hi.x()) {
+      extent_total += (patch.triangles.hi - patch.triangles.lo).maxCoeff();
+      ++extent_count;
+    }
+  const double patch_cell = std::max(extent_count > 0 ? extent_total / extent_count : 1.0, 1e-6);
+  const double inv_patch_cell = 1.0 / patch_cell;
+  size_t patch_table = 1;
+  while (patch_table < 4 * static_cast<size_t>(np)) patch_table <<= 1;
+  const std::uint32_t patch_mask = static_cast<std::uint32_t>(patch_table - 1);
+  // Visits the buckets of a box's cells; false (and visits none) when the
+  // box is empty or spans more than 64 cells.
+  auto for_patch_cells = [&](const Box& bx, auto&& fn) {
+    if (!(bx.lo.array() <= bx.hi.array()).all()) return false;
+    const Eigen::Array3d lo = (bx.lo.array() * inv_patch_cell).floor(), hi = (bx.hi.array() * inv_patch_cell).floor();
+    if (((hi - lo) + 1.0).prod() > 64.0) return false;
+    for (int ix = static_cast<int>(lo.x()); ix <= static_cast<int>(hi.x()); ++ix)
+      for (int iy = static_cast<int>(lo.y()); iy <= static_cast<int>(hi.y()); ++iy)
+        for (int iz = static_cast<int>(lo.z()); iz <= static_cast<int>(hi.z()); ++iz)
+          fn(cell_hash(ix, iy, iz) & patch_mask);
+    return true;
+  };
+  patch_bucket_offsets_.assign(patch_table + 1, 0);
+  std::vector<int> wide;
+  for (int id = 0; id < np; ++id) {
+    const Box& tb = patches_[static_cast<size_t>(id)].triangles;
+    if (!(tb.lo.array() <= tb.hi.array()).all()) continue;
+    if (!for_patch_cells(tb, [&](std::uint32_t h) { ++patch_bucket_offsets_[h + 1]; })) wide.push_back(id);
+  }
+  for (size_t h = 0; h < patch_table; ++h) patch_bucket_offsets_[h + 1] += patch_bucket_offsets_[h];
+  patch_bucket_entries_.resize(static_cast<size_t>(patch_bucket_offsets_[patch_table]));
+  {
+    std::vector<int> cursor(patch_bucket_offsets_.begin(), patch_bucket_offsets_.end() - 1);
+    for (int id = 0; id < np; ++id)
+      for_patch_cells(patches_[static_cast<size_t>(id)].triangles,
+                      [&](std::uint32_t h) { patch_bucket_entries_[static_cast<size_t>(cursor[h]++)] = id; });
+  }
+  // Two patches are one smooth piece when they are the same patch, or share
+  // a vertex, and their cones fit in one of half-angle kSmoothHalfAngle
+  // round the mean of their axes: the angle from that mean to either axis
+  // is half the angle between them, so the test is
+  // ½ angle(a, b) + max(θa, θb) < kSmoothHalfAngle.
+  auto smooth_together = [&](int a, int b) {
+    const Patch& pa = patches_[static_cast<size_t>(a)];
+    if (a == b) return pa.half_angle < kSmoothHalfAngle;
+    const Patch& pb = patches_[static_cast<size_t>(b)];
+    const double room = 2.0 * (kSmoothHalfAngle - std::max(pa.half_angle, pb.half_angle));
+    if (room <= 0.0) return false;
+    const auto first = adjacent_.begin() + adjacent_offsets_[static_cast<size_t>(a)];
+    const auto last = adjacent_.begin() + adjacent_offsets_[static_cast<size_t>(a) + 1];
+    if (!std::binary_search(first, last, b)) return false;
+    return room >= 3.14159265358979323846 || pa.axis.dot(pb.axis) > std::cos(room);
+  };
+  std::vector<std::vector<int>>& partners_of = partners_of_;
+  partners_of.resize(static_cast<size_t>(np));
+  std::vector<int> skips(static_cast<size_t>(pool.chunks_for(np, 64)), 0);
+  pool.parallel_chunks(
+      np,
+      [&](int c, int pb, int pe) {
+        int skipped = 0;
+        std::vector<int> seen;
+        for (int id = pb; id < pe; ++id) {
+          auto& list = partners_of[static_cast<size_t>(id)];
+          list.clear();
+          const Box& vb = patches_[static_cast<size_t>(id)].vertices;
+          if (!(vb.lo.x() <= vb.hi.x())) continue;
+          auto consider = [&](int other) {
+            const Box& tb = patches_[static_cast<size_t>(other)].triangles;
+            if (!overlaps(vb.lo, vb.hi, tb.lo, tb.hi)) return;
+            if (smooth_together(id, other)) {
+              ++skipped;
+              return;
+            }
+            list.push_back(other);
+          };
+          seen.clear();
+          if (!for_patch_cells(vb, [&](std::uint32_t h) {
+                for (int k = patch_bucket_offsets_[h]; k < patch_bucket_offsets_[h + 1]; ++k)
+                  seen.push_back(patch_bucket_entries_[static_cast<size_t>(k)]);
+              })) {
+            // A vertex box spanning many cells reads every patch.
+            seen.resize(static_cast<size_t>(np));
+            for (int k = 0; k < np; ++k) seen[static_cast<size_t>(k)] = k;
+          } else {
+            seen.insert(seen.end(), wide.begin(), wide.end());
+            std::sort(seen.begin(), seen.end());
+            seen.erase(std::unique(seen.begin(), seen.end()), seen.end());
+          }
+          for (int other : seen) consider(other);
+          std::sort(list.begin(), list.end());
+        }
+        skips[static_cast<size_t>(c)] = skipped;
+      },
+      64);
+  smooth_skips_ = 0;
+  for (int k : skips) smooth_skips_ += k;
+  partner_offsets_.assign(1, 0);
+  partners_.clear();
+  for (const auto& list : partners_of) {
+    partners_.insert(partners_.end(), list.begin(), list.end());
+    partner_offsets_.push_back(static_cast<int>(partners_.size()));
+  }
+
+  // Query every vertex box (grown by the thickness) against the triangles
+  // of its patch's partners.
   const int chunks = pool.chunks_for(nv);
   per_thread_.resize(static_cast<size_t>(chunks));
   pool.parallel_chunks(
@@ -214,30 +408,34 @@ void SelfCollision::build(const std::vector<Vec3>& x, const std::vector<Vec3>& x
           std::vector<int> found, overlapping(256);
           std::vector<double> gaps;
           for (int p = vb; p < ve; ++p) {
+            const int owner = vertex_patch_[static_cast<size_t>(p)];
             const Box& pb = vertex_box_[static_cast<size_t>(p)];
+            if (owner < 0 || runaway(pb)) continue;
             Box qb{pb.lo.array() - thickness, pb.hi.array() + thickness};
             const Vec3& xp = x[static_cast<size_t>(p)];
             const Vec3 move_p = x_end[static_cast<size_t>(p)] - xp;
             found.clear();
             // The boxes that overlap the query's, tested without branches
             // (which the pattern of hits makes unpredictable), gathering
-            // hits into `overlapping`; a triangle listed in two of the
-            // buckets read is taken once below.
+            // hits into `overlapping`.
             const double q_lo[3] = {qb.lo.x(), qb.lo.y(), qb.lo.z()};
             const double q_hi[3] = {qb.hi.x(), qb.hi.y(), qb.hi.z()};
             size_t hits = 0;
-            for_cells(qb, -reach, [&](std::uint32_t h) {
-              const int kb = bucket_offsets_[h], ke = bucket_offsets_[h + 1];
+            for (int k = partner_offsets_[static_cast<size_t>(owner)]; k < partner_offsets_[static_cast<size_t>(owner) + 1]; ++k) {
+              const int other = partners_[static_cast<size_t>(k)];
+              const Box& tb = patches_[static_cast<size_t>(other)].triangles;
+              if (!overlaps(qb.lo, qb.hi, tb.lo, tb.hi)) continue;
+              const int kb = patch_offsets_[static_cast<size_t>(other)], ke = patch_offsets_[static_cast<size_t>(other) + 1];
               const size_t room = hits + static_cast<size_t>(ke - kb);
               if (overlapping.size() < room) overlapping.resize(2 * room);
-              for (int k = kb; k < ke; ++k) {
-                const BucketEntry& en = bucket_entries_[static_cast<size_t>(k)];
+              for (int j = kb; j < ke; ++j) {
+                const TriangleEntry& en = entries_[static_cast<size_t>(j)];
                 const bool hit = (q_lo[0] <= en.hi[0]) & (q_lo[1] <= en.hi[1]) & (q_lo[2] <= en.hi[2]) &
                                  (q_hi[0] >= en.lo[0]) & (q_hi[1] >= en.lo[1]) & (q_hi[2] >= en.lo[2]);
                 overlapping[hits] = en.triangle;
                 hits += hit;
               }
-            });
+            }
             for (size_t k = 0; k < hits; ++k) {
               const int t = overlapping[k];
               const auto& tri = triangles[static_cast<size_t>(t)];
@@ -255,11 +453,8 @@ void SelfCollision::build(const std::vector<Vec3>& x, const std::vector<Vec3>& x
               // has folded the vertex over it.
               found.push_back(neighbours(p, tri[0]) || neighbours(p, tri[1]) || neighbours(p, tri[2]) ? ~t : t);
             }
-            // In triangle order, whatever the order the cells were visited
-            // in; once each (a triangle whose own cells share a bucket is
-            // listed in that bucket twice).
+            // In triangle order, whatever the order the patches were read in.
             std::sort(found.begin(), found.end(), [](int l, int r) { return (l < 0 ? ~l : l) < (r < 0 ? ~r : r); });
-            found.erase(std::unique(found.begin(), found.end()), found.end());
             const size_t first = out.size();
             gaps.clear();
             for (int marked : found) {

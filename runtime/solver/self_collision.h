@@ -54,6 +54,8 @@ class SelfCollision {
 
   const std::vector<VertexTriangleContact>& contacts() const { return contacts_; }
   int builds() const { return builds_; }
+  int patches() const { return static_cast<int>(patches_.size()); }
+  int smooth_skips() const { return smooth_skips_; }
 
  private:
   struct Box {
@@ -69,16 +71,32 @@ class SelfCollision {
   std::vector<std::array<double, 2>> triangle_sizes_;  // swept box extent, triangle extent
   std::vector<VertexTriangleContact> contacts_;
   ColouredOrder colours_;
-  // A triangle listed in a bucket: its box stored beside its index, so a
-  // query reads one bucket's entries in order instead of fetching each
-  // triangle's box.
-  struct BucketEntry {
+  // The cloth is cut once into patches of neighbouring triangles
+  // (build_patches()); a search tests a vertex only against the triangles
+  // of the patches its box reaches, and not at all against a patch that
+  // lies with the vertex's own in one smooth piece of cloth (below).
+  struct TriangleEntry {  // a triangle's box stored beside its index, in patch order
     double lo[3], hi[3];
     int triangle;
   };
-  std::vector<int> bucket_offsets_;
-  std::vector<BucketEntry> bucket_entries_;
-  std::vector<std::vector<int>> chunk_cursors_;  // per thread: its count, then its next slot, in each bucket
+  struct Patch {
+    Box triangles;  // the union of its triangles' swept boxes
+    Box vertices;   // of the swept boxes of the vertices it owns, grown by the thickness
+    Eigen::Vector3d axis = Eigen::Vector3d::Zero();  // of its normal cone
+    double half_angle = 0.0;                         // radians; ≥ π/2: not one smooth piece
+  };
+  void build_patches(const std::vector<std::array<int, 3>>& triangles, int num_vertices);
+  std::vector<int> patch_offsets_, patch_triangles_;  // each patch's triangles (CSR)
+  std::vector<int> vertex_patch_;                     // the patch that owns each vertex (−1: none)
+  std::vector<int> adjacent_offsets_, adjacent_;      // patches sharing a vertex with each (CSR, sorted)
+  std::vector<Patch> patches_;
+  std::vector<TriangleEntry> entries_;                // in patch order
+  std::vector<std::array<double, 2>> triangle_cone_;  // least cos to the patch axis, pad over height
+  std::vector<Eigen::Vector3d> triangle_normals_;     // three a triangle: now, mid-path, at x_end
+  std::vector<int> patch_bucket_offsets_, patch_bucket_entries_;  // the patches' hash
+  std::vector<std::vector<int>> partners_of_;
+  std::vector<int> partner_offsets_, partners_;       // the patches each patch's vertices are tested against
+  int smooth_skips_ = 0;                              // patch pairs left out as one smooth piece, last search
   std::vector<std::vector<VertexTriangleContact>> per_thread_;
   std::vector<int> neighbour_offsets_, neighbours_;  // each vertex's neighbours along an edge (CSR, sorted)
   int builds_ = 0;

@@ -291,3 +291,73 @@ TEST(SelfContactSearch, FindsEveryPairOfLayersWithinTheThickness) {
   }
   EXPECT_GT(close_pairs, 2000);
 }
+
+// Smooth cloth is not searched against itself, and a sheet folded back on
+// itself still has every pair of its two layers found: a 41 x 21 strip,
+// flat for its first half and bent round a hairpin (radius 4 mm) so that
+// its second half lies 2.5 mm over the first (thickness 3 mm), nearly still.
+// Every vertex within the thickness of a triangle more than two columns
+// from it along the strip is paired with it, by brute force.
+TEST(SelfContactSearch, SkipsSmoothClothAndFindsBothLayersOfAFold) {
+  const int nu = 41, nv = 21;
+  const double edge = 0.01, radius = 0.00125, thickness = 0.003;
+  std::vector<Eigen::Vector3d> x, x_end;
+  std::vector<std::array<int, 3>> tris;
+  const double pi = 3.14159265358979323846;
+  const double flat = 0.5 * (nu - 1) * edge - 0.5 * pi * radius;  // each leg, so the strip's length is kept
+  for (int j = 0; j < nv; ++j)
+    for (int i = 0; i < nu; ++i) {
+      const double s = i * edge;  // along the strip
+      Eigen::Vector3d p;
+      if (s <= flat) {
+        p = {s, 0.0, j * edge};
+      } else if (s <= flat + pi * radius) {
+        const double a = (s - flat) / radius;
+        p = {flat + radius * std::sin(a), radius - radius * std::cos(a), j * edge};
+      } else {
+        p = {flat - (s - flat - pi * radius), 2.0 * radius, j * edge};
+      }
+      x.push_back(p);
+      x_end.push_back(p + Eigen::Vector3d(1e-5 * std::sin(i + 3.0 * j), 0.0, 0.0));
+    }
+  for (int j = 0; j + 1 < nv; ++j)
+    for (int i = 0; i + 1 < nu; ++i) {
+      const int a = j * nu + i;
+      tris.push_back({a, a + 1, a + nu + 1});
+      tris.push_back({a, a + nu + 1, a + nu});
+    }
+  drape::runtime::ThreadPool pool(2);
+  drape::runtime::SelfCollision search;
+  search.build(x, x_end, tris, 0.001, thickness, pool);
+  EXPECT_GT(search.smooth_skips(), 0);
+  std::vector<std::pair<int, int>> listed;
+  for (const auto& c : search.contacts()) listed.emplace_back(c.vertex, c.triangle);
+  std::sort(listed.begin(), listed.end());
+  auto column = [&](int v) { return v % nu; };
+  int close_pairs = 0;
+  for (int p = 0; p < static_cast<int>(x.size()); ++p)
+    for (int t = 0; t < static_cast<int>(tris.size()); ++t) {
+      const auto& tri = tris[static_cast<size_t>(t)];
+      // Pairs across the fold: the vertex and the triangle on different legs,
+      // more than two columns apart along the strip (not neighbours).
+      const int ct = std::min({column(tri[0]), column(tri[1]), column(tri[2])});
+      if (std::abs(column(p) - ct) <= 2) continue;
+      const Eigen::Vector3d b = drape::runtime::closest_point_barycentric(x[static_cast<size_t>(p)], x[tri[0]], x[tri[1]], x[tri[2]]);
+      const Eigen::Vector3d q = b[0] * x[tri[0]] + b[1] * x[tri[1]] + b[2] * x[tri[2]];
+      if ((x[static_cast<size_t>(p)] - q).norm() >= thickness) continue;
+      ++close_pairs;
+      EXPECT_TRUE(std::binary_search(listed.begin(), listed.end(), std::make_pair(p, t)))
+          << "vertex " << p << " and triangle " << t << " are " << (x[static_cast<size_t>(p)] - q).norm() * 1000
+          << " mm apart and not paired";
+    }
+  EXPECT_GT(close_pairs, 500);
+  // The same strip laid out flat: every patch is smooth with itself and
+  // its neighbours, and no pair is searched at all.
+  std::vector<Eigen::Vector3d> flat_x;
+  for (int j = 0; j < nv; ++j)
+    for (int i = 0; i < nu; ++i) flat_x.emplace_back(i * edge, 0.0, j * edge);
+  drape::runtime::SelfCollision flat_search;
+  flat_search.build(flat_x, flat_x, tris, 0.001, thickness, pool);
+  EXPECT_TRUE(flat_search.contacts().empty());
+  EXPECT_GE(flat_search.smooth_skips(), flat_search.patches());
+}
