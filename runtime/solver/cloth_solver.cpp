@@ -171,6 +171,12 @@ struct ClothSolver::Impl {
   // thread costs more than it saves (cheap constraints want a larger grain).
   template <class Run>
   void for_colour_runs(const ColouredOrder& order, int grain, Run&& run);
+  // Like for_colours, but two constraints of a colour at a time: pair(a, b)
+  // for the constraints at 2j and 2j + 1 of the colour, one(a) for an odd
+  // one out and for the serial colour, whose constraints may share
+  // particles. The pairs are the same whatever the thread count.
+  template <class Pair, class One>
+  void for_colour_pairs(const ColouredOrder& order, int grain, Pair&& pair, One&& one);
   template <class Fn>
   void for_colours(const ColouredOrder& order, int grain, Fn&& fn) {
     for_colour_runs(order, grain, [&](const int* ids, int count) {
@@ -280,6 +286,31 @@ void ClothSolver::Impl::for_colour_runs(const ColouredOrder& order, int grain, R
       continue;
     }
     pool.parallel_for(e - b, [&](int kb, int ke) { run(ids + kb, ke - kb); }, grain);
+  }
+}
+
+template <class Pair, class One>
+void ClothSolver::Impl::for_colour_pairs(const ColouredOrder& order, int grain, Pair&& pair, One&& one) {
+  const int groups = order.colours();
+  for (int g = 0; g < groups; ++g) {
+    const int b = order.offsets[static_cast<size_t>(g)], e = order.offsets[static_cast<size_t>(g) + 1];
+    const int* ids = order.order.data() + b;
+    const int n = e - b;
+    if (order.last_is_serial && g == groups - 1) {
+      for (int k = 0; k < n; ++k) one(ids[k]);
+      continue;
+    }
+    pool.parallel_for(
+        (n + 1) / 2,
+        [&](int jb, int je) {
+          for (int j = jb; j < je; ++j) {
+            if (2 * j + 1 < n)
+              pair(ids[2 * j], ids[2 * j + 1]);
+            else
+              one(ids[2 * j]);
+          }
+        },
+        std::max(1, grain / 2));
   }
 }
 
@@ -504,54 +535,68 @@ void ClothSolver::Impl::substep(double h, double frac_end, bool last) {
 
   clock.lap(&sec.predict);
 
-  // Project stretch: warp, weft and shear of each triangle in its pattern frame.
+  // Project stretch: warp, weft and shear of each triangle in its pattern
+  // frame, two triangles of a colour at a time (they share no vertex).
   const auto& tris = mesh.triangles;
-  for_colours(tri_colours, kGrainStretch, [&](int t) {
+  auto stretch_one = [&](int t) {
     const auto& tri = stretch_tris[static_cast<size_t>(t)];
     const TriangleRest& r = tri_rest[static_cast<size_t>(t)];
     if (r.area <= 0.0) return;
     const double w[3] = {inv_mass[static_cast<size_t>(tri[0])], inv_mass[static_cast<size_t>(tri[1])],
                          inv_mass[static_cast<size_t>(tri[2])]};
     if (w[0] + w[1] + w[2] <= 0.0) return;
-    Vec3* p[3] = {&x[static_cast<size_t>(tri[0])], &x[static_cast<size_t>(tri[1])], &x[static_cast<size_t>(tri[2])]};
-    const Vec3* q[3] = {&x_prev[static_cast<size_t>(tri[0])], &x_prev[static_cast<size_t>(tri[1])],
-                        &x_prev[static_cast<size_t>(tri[2])]};
-    auto axis = [&](const std::array<double, 3>& wt, double alpha) {
-      const Vec3 f = wt[0] * *p[0] + wt[1] * *p[1] + wt[2] * *p[2];
-      Vec3 fh;
-      const double c = axis_strain(f, &fh);
-      const double sw = w[0] * wt[0] * wt[0] + w[1] * wt[1] * wt[1] + w[2] * wt[2] * wt[2];
-      const double at = alpha * inv_h2;
-      double gamma = 0.0, gdx = 0.0;
-      if (beta > 0.0) {
-        gamma = alpha * beta / h * inv_h2 * h * h;  // α̃ β̃ / h with β̃ = β h²
-        gdx = fh.dot(f - (wt[0] * *q[0] + wt[1] * *q[1] + wt[2] * *q[2]));
-      }
-      const double dl = xpbd_delta_lambda(c, 0.0, sw, at, gamma, gdx);
-      for (int k = 0; k < 3; ++k) *p[k] += (w[k] * wt[static_cast<size_t>(k)] * dl) * fh;
-    };
-    axis(r.wu, alpha_u[static_cast<size_t>(t)]);
-    axis(r.wv, alpha_v[static_cast<size_t>(t)]);
-    // Shear.
-    const Vec3 fu = r.wu[0] * *p[0] + r.wu[1] * *p[1] + r.wu[2] * *p[2];
-    const Vec3 fv = r.wv[0] * *p[0] + r.wv[1] * *p[1] + r.wv[2] * *p[2];
-    Vec3 gu, gv;
-    const double c = shear_strain(fu, fv, &gu, &gv);
-    Vec3 grad[3];
-    double sw = 0.0;
+    Vec3& p0 = x[static_cast<size_t>(tri[0])];
+    Vec3& p1 = x[static_cast<size_t>(tri[1])];
+    Vec3& p2 = x[static_cast<size_t>(tri[2])];
+    const Vec3& q0 = x_prev[static_cast<size_t>(tri[0])];
+    const Vec3& q1 = x_prev[static_cast<size_t>(tri[1])];
+    const Vec3& q2 = x_prev[static_cast<size_t>(tri[2])];
+    const TriangleStrainCorrection d = triangle_strain_pass(
+        r, w, r.wu[0] * p0 + r.wu[1] * p1 + r.wu[2] * p2, r.wv[0] * p0 + r.wv[1] * p1 + r.wv[2] * p2,
+        r.wu[0] * q0 + r.wu[1] * q1 + r.wu[2] * q2, r.wv[0] * q0 + r.wv[1] * q1 + r.wv[2] * q2,
+        alpha_u[static_cast<size_t>(t)], alpha_v[static_cast<size_t>(t)], alpha_s[static_cast<size_t>(t)], h, beta);
+    p0 += w[0] * (r.wu[0] * d.u + r.wv[0] * d.v);
+    p1 += w[1] * (r.wu[1] * d.u + r.wv[1] * d.v);
+    p2 += w[2] * (r.wu[2] * d.u + r.wv[2] * d.v);
+  };
+  auto stretch_pair = [&](int ta, int tb) {
+    const auto& ia = stretch_tris[static_cast<size_t>(ta)];
+    const auto& ib = stretch_tris[static_cast<size_t>(tb)];
+    const TriangleRest& ra = tri_rest[static_cast<size_t>(ta)];
+    const TriangleRest& rb = tri_rest[static_cast<size_t>(tb)];
+    double wa[3], wb[3];
     for (int k = 0; k < 3; ++k) {
-      grad[k] = r.wu[static_cast<size_t>(k)] * gu + r.wv[static_cast<size_t>(k)] * gv;
-      sw += w[k] * grad[k].squaredNorm();
+      wa[k] = inv_mass[static_cast<size_t>(ia[static_cast<size_t>(k)])];
+      wb[k] = inv_mass[static_cast<size_t>(ib[static_cast<size_t>(k)])];
     }
-    const double alpha = alpha_s[static_cast<size_t>(t)];
-    double gamma = 0.0, gdx = 0.0;
-    if (beta > 0.0) {
-      gamma = alpha * beta / h;
-      for (int k = 0; k < 3; ++k) gdx += grad[k].dot(*p[k] - *q[k]);
+    if (ra.area <= 0.0 || rb.area <= 0.0 || wa[0] + wa[1] + wa[2] <= 0.0 || wb[0] + wb[1] + wb[2] <= 0.0) {
+      stretch_one(ta);
+      stretch_one(tb);
+      return;
     }
-    const double dl = xpbd_delta_lambda(c, 0.0, sw, alpha * inv_h2, gamma, gdx);
-    for (int k = 0; k < 3; ++k) *p[k] += (w[k] * dl) * grad[k];
-  });
+    Lane2 w[3], wu[3], wv[3];
+    Vec3x2 p[3], q[3];
+    for (int k = 0; k < 3; ++k) {
+      const auto ks = static_cast<size_t>(k);
+      w[k] = Lane2::of(wa[k], wb[k]);
+      wu[k] = Lane2::of(ra.wu[ks], rb.wu[ks]);
+      wv[k] = Lane2::of(ra.wv[ks], rb.wv[ks]);
+      p[k] = Vec3x2::of(x[static_cast<size_t>(ia[ks])], x[static_cast<size_t>(ib[ks])]);
+      q[k] = Vec3x2::of(x_prev[static_cast<size_t>(ia[ks])], x_prev[static_cast<size_t>(ib[ks])]);
+    }
+    const StrainCorrection<Vec3x2> d = triangle_strain_pass_t<Lane2, Vec3x2>(
+        wu, wv, w, wu[0] * p[0] + wu[1] * p[1] + wu[2] * p[2], wv[0] * p[0] + wv[1] * p[1] + wv[2] * p[2],
+        wu[0] * q[0] + wu[1] * q[1] + wu[2] * q[2], wv[0] * q[0] + wv[1] * q[1] + wv[2] * q[2],
+        Lane2::of(alpha_u[static_cast<size_t>(ta)], alpha_u[static_cast<size_t>(tb)]),
+        Lane2::of(alpha_v[static_cast<size_t>(ta)], alpha_v[static_cast<size_t>(tb)]),
+        Lane2::of(alpha_s[static_cast<size_t>(ta)], alpha_s[static_cast<size_t>(tb)]), h, beta);
+    for (int k = 0; k < 3; ++k) {
+      const Vec3x2 dx = w[k] * (wu[k] * d.u + wv[k] * d.v);
+      x[static_cast<size_t>(ia[static_cast<size_t>(k)])] += dx.lane(0);
+      x[static_cast<size_t>(ib[static_cast<size_t>(k)])] += dx.lane(1);
+    }
+  };
+  for_colour_pairs(tri_colours, kGrainStretch, stretch_pair, stretch_one);
 
   clock.lap(&sec.stretch);
 
@@ -562,8 +607,54 @@ void ClothSolver::Impl::substep(double h, double frac_end, bool last) {
   const int bend_iterations = std::max(1, opt.bending_iterations);
   if (bend_iterations > 1) bend_lambda.assign(bends.size() * 3, 0.0);
   for (int bit = 0; bit < bend_iterations; ++bit) {
-  if (opt.bending_model == BendingModel::kDihedral) {
-    // The dihedral angle towards its rest angle.
+  if (opt.bending_model == BendingModel::kDihedral && bend_iterations == 1) {
+    // The dihedral angle towards its rest angle, two edges of a colour at a
+    // time. No XPBD damping here: with bending's large compliance it would
+    // swamp the restoring term and leave the cloth limp.
+    auto bend_one = [&](int e) {
+      const auto& s4 = bends[static_cast<size_t>(e)];
+      double w[4];
+      Vec3 p[4];
+      for (int k = 0; k < 4; ++k) {
+        w[k] = inv_mass[static_cast<size_t>(s4[static_cast<size_t>(k)])];
+        p[k] = x[static_cast<size_t>(s4[static_cast<size_t>(k)])];
+      }
+      if (w[0] + w[1] + w[2] + w[3] <= 0.0) return;
+      dihedral_bending_pass<double, Vec3>(p, w, bend_rest_angle[static_cast<size_t>(e)],
+                                          bend_alpha[static_cast<size_t>(e)] * inv_h2);
+      for (int k = 0; k < 4; ++k) x[static_cast<size_t>(s4[static_cast<size_t>(k)])] = p[k];
+    };
+    auto bend_pair = [&](int ea, int eb) {
+      const auto& sa = bends[static_cast<size_t>(ea)];
+      const auto& sb = bends[static_cast<size_t>(eb)];
+      double wa[4], wb[4];
+      for (int k = 0; k < 4; ++k) {
+        wa[k] = inv_mass[static_cast<size_t>(sa[static_cast<size_t>(k)])];
+        wb[k] = inv_mass[static_cast<size_t>(sb[static_cast<size_t>(k)])];
+      }
+      if (wa[0] + wa[1] + wa[2] + wa[3] <= 0.0 || wb[0] + wb[1] + wb[2] + wb[3] <= 0.0) {
+        bend_one(ea);
+        bend_one(eb);
+        return;
+      }
+      Lane2 w[4];
+      Vec3x2 p[4];
+      for (int k = 0; k < 4; ++k) {
+        w[k] = Lane2::of(wa[k], wb[k]);
+        p[k] = Vec3x2::of(x[static_cast<size_t>(sa[static_cast<size_t>(k)])], x[static_cast<size_t>(sb[static_cast<size_t>(k)])]);
+      }
+      dihedral_bending_pass<Lane2, Vec3x2>(
+          p, w, Lane2::of(bend_rest_angle[static_cast<size_t>(ea)], bend_rest_angle[static_cast<size_t>(eb)]),
+          Lane2::of(bend_alpha[static_cast<size_t>(ea)] * inv_h2, bend_alpha[static_cast<size_t>(eb)] * inv_h2));
+      for (int k = 0; k < 4; ++k) {
+        x[static_cast<size_t>(sa[static_cast<size_t>(k)])] = p[k].lane(0);
+        x[static_cast<size_t>(sb[static_cast<size_t>(k)])] = p[k].lane(1);
+      }
+    };
+    for_colour_pairs(bend_colours, kGrainBending, bend_pair, bend_one);
+  } else if (opt.bending_model == BendingModel::kDihedral) {
+    // The dihedral angle towards its rest angle, with multipliers
+    // accumulated over the passes.
     for_colours(bend_colours, kGrainBending, [&](int e) {
       const auto& s4 = bends[static_cast<size_t>(e)];
       double w[4];

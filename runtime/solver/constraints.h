@@ -20,6 +20,8 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "runtime/solver/lanes.h"
+
 namespace drape::runtime {
 
 using Vec3 = Eigen::Vector3d;
@@ -99,6 +101,92 @@ inline double shear_strain(const Vec3& fu, const Vec3& fv, Vec3* g_u, Vec3* g_v)
   return c;
 }
 
+// One XPBD pass of a triangle's three strain constraints, warp, weft and
+// shear in that order (Gauss–Seidel within the triangle), as one
+// correction. All three read the positions only through f_u and f_v, and a
+// correction Δx_i = w_i (wu_i U + wv_i V) moves them by
+//   Δf_u = S_uu U + S_uv V,  Δf_v = S_uv U + S_vv V,
+//   S_ab = Σ_i w_i a_i b_i  (a, b ∈ {wu, wv}),
+// so each constraint sees the ones before it without the positions being
+// written in between, and the shear's Σ w_i |∇_i C_s|² is
+// S_uu |g_u|² + 2 S_uv g_u·g_v + S_vv |g_v|². `f_u_prev`, `f_v_prev` are
+// f_u and f_v at the start of the substep (for the damping, β in seconds;
+// the compliances α are 1/(k A), h the substep). Returns (U, V): the
+// caller adds w_i (wu_i U + wv_i V) to each corner.
+//
+// Written once for double (Vec3) and for two triangles side by side (Lane2,
+// Vec3x2, runtime/solver/lanes.h), which give the same bits.
+template <class V>
+struct StrainCorrection {
+  V u, v;
+};
+using TriangleStrainCorrection = StrainCorrection<Vec3>;
+
+inline double dot(const Vec3& a, const Vec3& b) { return a.x() * b.x() + a.y() * b.y() + a.z() * b.z(); }
+inline Vec3 select(bool m, const Vec3& a, const Vec3& b) { return m ? a : b; }
+inline Vec3 zero_like(const Vec3&) { return Vec3::Zero(); }
+inline Vec3x2 zero_like(const Vec3x2&) { return {Lane2::all(0.0), Lane2::all(0.0), Lane2::all(0.0)}; }
+inline double splat(double a, double) { return a; }
+inline Lane2 splat(double a, Lane2) { return Lane2::all(a); }
+
+template <class S, class V>
+inline StrainCorrection<V> triangle_strain_pass_t(const S wu[3], const S wv[3], const S w[3], V f_u, V f_v,
+                                                  const V& f_u_prev, const V& f_v_prev, S alpha_u, S alpha_v,
+                                                  S alpha_s, double h, double beta) {
+  using std::sqrt;  // beside sqrt(Lane2)
+  const S zero = splat(0.0, S{}), one = splat(1.0, S{}), tiny = splat(1e-12, S{});
+  const S s_uu = w[0] * wu[0] * wu[0] + w[1] * wu[1] * wu[1] + w[2] * wu[2] * wu[2];
+  const S s_uv = w[0] * wu[0] * wv[0] + w[1] * wu[1] * wv[1] + w[2] * wu[2] * wv[2];
+  const S s_vv = w[0] * wv[0] * wv[0] + w[1] * wv[1] * wv[1] + w[2] * wv[2] * wv[2];
+  const S inv_h2 = splat(1.0 / (h * h), S{});
+  const bool damped = beta > 0.0;
+  const S damp = splat(damped ? beta / h : 0.0, S{});  // γ = α β / h
+  StrainCorrection<V> out{zero_like(f_u), zero_like(f_u)};
+  // The XPBD multiplier (xpbd_delta_lambda with λ = 0).
+  auto delta_lambda = [&](S c, S sw, S alpha, S gdx) {
+    const S gamma = alpha * damp;
+    const S denom = (one + gamma) * sw + alpha * inv_h2;
+    return select(denom > zero, (zero - c - gamma * gdx) / denom, zero);
+  };
+  // Warp, then weft: C = |f| − 1 along f̂ (axis_strain); the correction
+  // moves f by s_self times itself.
+  auto axis = [&](const V& f, const V& f_prev, S s_self, S alpha) {
+    const S len = sqrt(dot(f, f));
+    const V fh = select(len > tiny, one / len, zero) * f;
+    const S gdx = damped ? dot(fh, f - f_prev) : zero;
+    return V(delta_lambda(len - one, s_self, alpha, gdx) * fh);
+  };
+  const V du = axis(f_u, f_u_prev, s_uu, alpha_u);
+  f_u += s_uu * du;
+  f_v += s_uv * du;
+  out.u += du;
+  const V dv = axis(f_v, f_v_prev, s_vv, alpha_v);
+  f_u += s_uv * dv;
+  f_v += s_vv * dv;
+  out.v += dv;
+  // Shear: C = f̂_u·f̂_v (shear_strain), nothing where an axis has collapsed.
+  const S lu = sqrt(dot(f_u, f_u)), lv = sqrt(dot(f_v, f_v));
+  const auto ok = (lu >= tiny) & (lv >= tiny);
+  const S inv_lu = select(ok, one / lu, zero), inv_lv = select(ok, one / lv, zero);
+  const V hu = inv_lu * f_u, hv = inv_lv * f_v;
+  const S c = dot(hu, hv);
+  const V g_u = inv_lu * (hv - c * hu), g_v = inv_lv * (hu - c * hv);
+  const S sw = s_uu * dot(g_u, g_u) + splat(2.0, S{}) * s_uv * dot(g_u, g_v) + s_vv * dot(g_v, g_v);
+  const S gdx = damped ? dot(g_u, f_u - f_u_prev) + dot(g_v, f_v - f_v_prev) : zero;
+  const S dl = delta_lambda(c, sw, alpha_s, gdx);
+  out.u += dl * g_u;
+  out.v += dl * g_v;
+  return out;
+}
+
+inline TriangleStrainCorrection triangle_strain_pass(const TriangleRest& r, const double w[3], const Vec3& f_u,
+                                                     const Vec3& f_v, const Vec3& f_u_prev, const Vec3& f_v_prev,
+                                                     double alpha_u, double alpha_v, double alpha_s, double h,
+                                                     double beta) {
+  return triangle_strain_pass_t<double, Vec3>(r.wu.data(), r.wv.data(), w, f_u, f_v, f_u_prev, f_v_prev, alpha_u,
+                                              alpha_v, alpha_s, h, beta);
+}
+
 // ---------------------------------------------------------------------------
 // Distance constraint (Müller et al. 2007, "Position Based Dynamics", 3.3),
 // used one-sided for strain limiting:
@@ -142,29 +230,78 @@ inline bool tether_project(const Vec3& pin, double max_length, Vec3* x) {
 // kDihedralScale is fixed like kIsometricScale below.
 constexpr double kDihedralScale = 1.536 / 0.9827;
 
-inline double dihedral_angle(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d,
-                             std::array<Vec3, 4>* grad) {
-  const Vec3 e = b - a;
-  const double le = e.norm();
-  const Vec3 n1 = e.cross(c - a);
-  const Vec3 n2 = (a - b).cross(d - b);
-  const double n1sq = n1.squaredNorm(), n2sq = n2.squaredNorm();
-  if (le < 1e-12 || n1sq < 1e-24 || n2sq < 1e-24) {
-    if (grad) *grad = {Vec3::Zero(), Vec3::Zero(), Vec3::Zero(), Vec3::Zero()};
-    return 0.0;
-  }
-  const Vec3 eh = e / le;
+inline Vec3 cross(const Vec3& a, const Vec3& b) {
+  return {a.y() * b.z() - a.z() * b.y(), a.z() * b.x() - a.x() * b.z(), a.x() * b.y() - a.y() * b.x()};
+}
+
+// atan2(y, x) to within 3e-9 rad, for double and for Lane2 alike (libm's
+// has no two-lane form). The octant is reduced to z ∈ [0, tan π/8] with one
+// division, z = min/max, or (min − max)/(min + max) and π/4 added, and
+// atan z is its Taylor series to z¹⁷ (error below z¹⁹/19).
+template <class S>
+inline S atan2_t(S y, S x) {
+  constexpr double kPi = 3.14159265358979323846;
+  const S zero = splat(0.0, S{});
+  const S ax = lane_abs(x), ay = lane_abs(y);
+  const S lo = lane_min(ax, ay), hi = lane_max(ax, ay);
+  const auto past_eighth = lo > splat(0.41421356237309504880, S{}) * hi;
+  const S num = select(past_eighth, lo - hi, lo), den = select(past_eighth, lo + hi, hi);
+  const S z = select(hi > zero, num / select(hi > zero, den, splat(1.0, S{})), zero);
+  const S z2 = z * z;
+  auto c = [](double v) { return splat(v, S{}); };
+  const S poly =
+      ((((((((c(1.0 / 17.0) * z2 - c(1.0 / 15.0)) * z2 + c(1.0 / 13.0)) * z2 - c(1.0 / 11.0)) * z2 + c(1.0 / 9.0)) * z2 -
+           c(1.0 / 7.0)) * z2 + c(1.0 / 5.0)) * z2 - c(1.0 / 3.0)) * z2 + c(1.0));
+  S r = select(past_eighth, c(0.25 * kPi), zero) + z * poly;
+  r = select(ay > ax, c(0.5 * kPi) - r, r);
+  r = select(x < zero, c(kPi) - r, r);
+  return select(y < zero, zero - r, r);
+}
+
+// The dihedral angle and its gradients as above, for double and for Lane2
+// alike; a degenerate edge or face gives θ = 0 and no gradient.
+template <class S, class V>
+inline S dihedral_angle_t(const V& a, const V& b, const V& c, const V& d, V grad[4]) {
+  using std::sqrt;  // beside sqrt(Lane2)
+  const S zero = splat(0.0, S{}), one = splat(1.0, S{});
+  const V e = b - a;
+  const S le = sqrt(dot(e, e));
+  const V n1 = cross(e, c - a);
+  const V n2 = cross(a - b, d - b);
+  const S n1sq = dot(n1, n1), n2sq = dot(n2, n2);
+  const auto ok = (le >= splat(1e-12, S{})) & (n1sq >= splat(1e-24, S{})) & (n2sq >= splat(1e-24, S{}));
+  const V eh = select(ok, one / le, zero) * e;
   // atan2((m1 × m2)·ê, m1·m2) for the unit normals m = n/|n|, with both
   // arguments scaled by |n1| |n2| (atan2 does not mind), saving two roots.
-  const double theta = std::atan2(n1.cross(n2).dot(eh), n1.dot(n2));
-  if (grad) {
-    const Vec3 q1 = n1 / n1sq, q2 = n2 / n2sq;
-    (*grad)[2] = -le * q1;
-    (*grad)[3] = -le * q2;
-    (*grad)[0] = -((c - b).dot(eh)) * q1 - ((d - b).dot(eh)) * q2;
-    (*grad)[1] = ((c - a).dot(eh)) * q1 + ((d - a).dot(eh)) * q2;
-  }
+  const S theta = select(ok, atan2_t(dot(cross(n1, n2), eh), dot(n1, n2)), zero);
+  const V q1 = select(ok, one / n1sq, zero) * n1, q2 = select(ok, one / n2sq, zero) * n2;
+  grad[2] = (zero - le) * q1;
+  grad[3] = (zero - le) * q2;
+  grad[0] = (zero - dot(c - b, eh)) * q1 - dot(d - b, eh) * q2;
+  grad[1] = dot(c - a, eh) * q1 + dot(d - a, eh) * q2;
   return theta;
+}
+
+inline double dihedral_angle(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d,
+                             std::array<Vec3, 4>* grad) {
+  std::array<Vec3, 4> g;
+  const double theta = dihedral_angle_t<double, Vec3>(a, b, c, d, g.data());
+  if (grad) *grad = g;
+  return theta;
+}
+
+// One XPBD pass of the dihedral bending constraint C = θ − θ_rest with
+// α̃ = α / h² and no damping (xpbd_delta_lambda with λ = 0), moving the
+// four corners p in place; for double and for Lane2 alike.
+template <class S, class V>
+inline void dihedral_bending_pass(V p[4], const S w[4], S rest_angle, S alpha_tilde) {
+  const S zero = splat(0.0, S{});
+  V g[4];
+  const S c = dihedral_angle_t<S, V>(p[0], p[1], p[2], p[3], g) - rest_angle;
+  const S sw = w[0] * dot(g[0], g[0]) + w[1] * dot(g[1], g[1]) + w[2] * dot(g[2], g[2]) + w[3] * dot(g[3], g[3]);
+  const S denom = sw + alpha_tilde;
+  const S dl = select(denom > zero, (zero - c) / select(denom > zero, denom, splat(1.0, S{})), zero);
+  for (int k = 0; k < 4; ++k) p[k] += (w[k] * dl) * g[k];
 }
 
 // ---------------------------------------------------------------------------

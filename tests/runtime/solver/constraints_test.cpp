@@ -29,6 +29,50 @@ TEST(Constraints, DihedralGradientMatchesFiniteDifferences) {
     }
 }
 
+TEST(Constraints, Atan2ForLanesAgreesWithLibm) {
+  double worst = 0.0;
+  for (int i = 0; i <= 20000; ++i) {
+    const double a = -3.2 + 6.4 * i / 20000.0;
+    for (const double r : {1e-9, 0.37, 1.0, 4.2e6}) {
+      const double y = r * std::sin(a), x = r * std::cos(a);
+      worst = std::max(worst, std::abs(atan2_t(y, x) - std::atan2(y, x)));
+      const Lane2 both = atan2_t(Lane2::of(y, -x), Lane2::of(x, y));
+      EXPECT_EQ(both.lane(0), atan2_t(y, x));
+      EXPECT_EQ(both.lane(1), atan2_t(-x, y));
+    }
+  }
+  EXPECT_LT(worst, 3e-9);
+  EXPECT_EQ(atan2_t(0.0, 1.0), 0.0);
+  EXPECT_EQ(atan2_t(0.0, 0.0), 0.0);
+  EXPECT_NEAR(atan2_t(1.0, 0.0), 3.14159265358979323846 / 2, 1e-15);
+  EXPECT_NEAR(atan2_t(0.0, -1.0), 3.14159265358979323846, 1e-15);
+}
+
+// Two bending stencils side by side in lanes move their corners as each
+// alone does, bit for bit, with a pinned corner and a degenerate stencil.
+TEST(Constraints, DihedralBendingPassInLanesGivesTheScalarBits) {
+  Vec3 a[4] = {Vec3(0, 0, 0), Vec3(1, 0.1, 0), Vec3(0.4, 0.9, 0.3), Vec3(0.6, -0.8, 0.5)};
+  Vec3 b[4] = {Vec3(0, 0, 0), Vec3(0, 0, 0), Vec3(0.5, 0.5, 0), Vec3(0.5, -0.5, 0)};  // a zero-length edge
+  const double wa[4] = {100.0, 0.0, 120.0, 90.0}, wb[4] = {100.0, 100.0, 100.0, 100.0};
+  Vec3x2 p[4];
+  Lane2 w[4];
+  for (int k = 0; k < 4; ++k) {
+    p[k] = Vec3x2::of(a[k], b[k]);
+    w[k] = Lane2::of(wa[k], wb[k]);
+  }
+  dihedral_bending_pass<Lane2, Vec3x2>(p, w, Lane2::of(0.1, 0.0), Lane2::of(0.5, 0.5));
+  const Vec3 a0[4] = {a[0], a[1], a[2], a[3]};
+  dihedral_bending_pass<double, Vec3>(a, wa, 0.1, 0.5);
+  dihedral_bending_pass<double, Vec3>(b, wb, 0.0, 0.5);
+  for (int k = 0; k < 4; ++k) {
+    EXPECT_EQ(p[k].lane(0), a[k]);
+    EXPECT_EQ(p[k].lane(1), b[k]);
+  }
+  EXPECT_EQ(a[1], a0[1]);                 // pinned
+  EXPECT_GT((a[2] - a0[2]).norm(), 1e-4);  // bent towards its rest angle
+  EXPECT_TRUE(b[0].allFinite() && b[2].allFinite());
+}
+
 TEST(Constraints, DihedralIsZeroWhenFlat) {
   EXPECT_NEAR(dihedral_angle(Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0.5, 0, 1), Vec3(0.5, 0, -1), nullptr), 0.0, 1e-12);
 }
@@ -72,6 +116,91 @@ TEST(Constraints, StrainIsZeroAtRestAndMeasuresWarpStretch) {
   Vec3 fh;
   EXPECT_NEAR(axis_strain(r.wu[0] * p0 + r.wu[1] * p1 + r.wu[2] * p2, &fh), 0.03, 1e-12);
   EXPECT_NEAR(axis_strain(r.wv[0] * p0 + r.wv[1] * p1 + r.wv[2] * p2, &fh), 0.0, 1e-12);
+}
+
+// The triangle's strain pass in one correction gives what projecting warp,
+// weft and shear one after another on the positions gives (Gauss–Seidel
+// within the triangle), with damping, and with one corner pinned.
+TEST(Constraints, TriangleStrainPassEqualsTheThreeProjectionsInTurn) {
+  const TriangleRest r = triangle_rest(Vec2(0, 0), Vec2(0.1, 0.01), Vec2(0.02, 0.09));
+  const std::array<Vec3, 3> start = {Vec3(0, 0, 0), Vec3(0.115, 0.0, 0.02), Vec3(0.01, 0.093, 0.03)};
+  const std::array<Vec3, 3> prev = {Vec3(0.001, 0, 0), Vec3(0.11, 0.002, 0.02), Vec3(0.012, 0.09, 0.028)};
+  const double alpha_u = 1.0 / (2e4 * r.area), alpha_v = 1.0 / (1e4 * r.area), alpha_s = 1.0 / (500.0 * r.area);
+  const double h = 1.0 / 600.0;
+  for (const double beta : {0.0, 0.002}) {
+    for (const double pinned : {1.0, 0.0}) {
+      const double w[3] = {1.0 / 0.002 * pinned, 1.0 / 0.003, 1.0 / 0.0025};
+      // In turn, on the positions.
+      std::array<Vec3, 3> p = start;
+      auto f_of = [&](const std::array<double, 3>& wt, const std::array<Vec3, 3>& x) {
+        return Vec3(wt[0] * x[0] + wt[1] * x[1] + wt[2] * x[2]);
+      };
+      auto axis = [&](const std::array<double, 3>& wt, double alpha) {
+        Vec3 fh;
+        const double c = axis_strain(f_of(wt, p), &fh);
+        double sw = 0.0;
+        for (int k = 0; k < 3; ++k) sw += w[k] * wt[static_cast<size_t>(k)] * wt[static_cast<size_t>(k)];
+        const double gdx = fh.dot(f_of(wt, p) - f_of(wt, prev));
+        const double dl = xpbd_delta_lambda(c, 0.0, sw, alpha / (h * h), alpha * beta / h, gdx);
+        for (int k = 0; k < 3; ++k) p[static_cast<size_t>(k)] += (w[k] * wt[static_cast<size_t>(k)] * dl) * fh;
+      };
+      axis(r.wu, alpha_u);
+      axis(r.wv, alpha_v);
+      Vec3 gu, gv;
+      const double c = shear_strain(f_of(r.wu, p), f_of(r.wv, p), &gu, &gv);
+      Vec3 grad[3];
+      double sw = 0.0, gdx = 0.0;
+      for (int k = 0; k < 3; ++k) {
+        grad[k] = r.wu[static_cast<size_t>(k)] * gu + r.wv[static_cast<size_t>(k)] * gv;
+        sw += w[k] * grad[k].squaredNorm();
+        gdx += grad[k].dot(p[static_cast<size_t>(k)] - prev[static_cast<size_t>(k)]);
+      }
+      const double dl = xpbd_delta_lambda(c, 0.0, sw, alpha_s / (h * h), alpha_s * beta / h, gdx);
+      for (int k = 0; k < 3; ++k) p[static_cast<size_t>(k)] += (w[k] * dl) * grad[k];
+      // In one correction.
+      const TriangleStrainCorrection d = triangle_strain_pass(r, w, f_of(r.wu, start), f_of(r.wv, start), f_of(r.wu, prev),
+                                                              f_of(r.wv, prev), alpha_u, alpha_v, alpha_s, h, beta);
+      for (int k = 0; k < 3; ++k) {
+        const Vec3 q = start[static_cast<size_t>(k)] +
+                       w[k] * (r.wu[static_cast<size_t>(k)] * d.u + r.wv[static_cast<size_t>(k)] * d.v);
+        EXPECT_LT((q - p[static_cast<size_t>(k)]).norm(), 1e-12) << "corner " << k << " beta " << beta;
+        if (pinned == 0.0 && k == 0) {
+          EXPECT_EQ(q, start[0]);
+        }
+      }
+      // It corrects something: the triangle is stretched 15% along the warp.
+      EXPECT_GT((p[1] - start[1]).norm(), 1e-4);
+    }
+  }
+}
+
+// Two triangles side by side in lanes give the same bits as each alone,
+// a collapsed one (no correction) beside a stretched one included.
+TEST(Constraints, TriangleStrainPassInLanesGivesTheScalarBits) {
+  const TriangleRest ra = triangle_rest(Vec2(0, 0), Vec2(0.1, 0.01), Vec2(0.02, 0.09));
+  const TriangleRest rb = triangle_rest(Vec2(0, 0), Vec2(0.05, 0), Vec2(0, 0.05));
+  const double wa[3] = {1.0 / 0.002, 1.0 / 0.003, 0.0}, wb[3] = {400.0, 450.0, 500.0};
+  const Vec3 fua(1.1, 0.02, 0.0), fva(0.01, 0.97, 0.2), fub(0.0, 0.0, 0.0), fvb(0.3, 1.2, -0.1);
+  const Vec3 pua(1.09, 0.02, 0.0), pva(0.0, 0.98, 0.19), pub(0.01, 0.0, 0.0), pvb(0.3, 1.19, -0.1);
+  for (const double beta : {0.0, 0.002}) {
+    const auto a = triangle_strain_pass(ra, wa, fua, fva, pua, pva, 1e-3, 2e-3, 5e-2, 1.0 / 480.0, beta);
+    const auto b = triangle_strain_pass(rb, wb, fub, fvb, pub, pvb, 3e-3, 3e-3, 4e-2, 1.0 / 480.0, beta);
+    Lane2 wu[3], wv[3], w[3];
+    for (int k = 0; k < 3; ++k) {
+      wu[k] = Lane2::of(ra.wu[static_cast<size_t>(k)], rb.wu[static_cast<size_t>(k)]);
+      wv[k] = Lane2::of(ra.wv[static_cast<size_t>(k)], rb.wv[static_cast<size_t>(k)]);
+      w[k] = Lane2::of(wa[k], wb[k]);
+    }
+    const auto both = triangle_strain_pass_t<Lane2, Vec3x2>(
+        wu, wv, w, Vec3x2::of(fua, fub), Vec3x2::of(fva, fvb), Vec3x2::of(pua, pub), Vec3x2::of(pva, pvb),
+        Lane2::of(1e-3, 3e-3), Lane2::of(2e-3, 3e-3), Lane2::of(5e-2, 4e-2), 1.0 / 480.0, beta);
+    EXPECT_EQ(both.u.lane(0), a.u);
+    EXPECT_EQ(both.v.lane(0), a.v);
+    EXPECT_EQ(both.u.lane(1), b.u);
+    EXPECT_EQ(both.v.lane(1), b.v);
+    EXPECT_GT(a.u.norm(), 1e-6);
+    EXPECT_TRUE(b.u.allFinite() && b.v.allFinite());
+  }
 }
 
 // Bending a regular sheet onto a cylinder of radius R, against the plate
