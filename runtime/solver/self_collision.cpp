@@ -161,7 +161,7 @@ void SelfCollision::build(const std::vector<Vec3>& x, const std::vector<Vec3>& x
   triangle_sphere_.resize(static_cast<size_t>(nt));
   triangle_sizes_.resize(static_cast<size_t>(nt));
   triangle_normals_.resize(3 * static_cast<size_t>(nt));
-  triangle_cone_.resize(static_cast<size_t>(nt));
+  triangle_turn_.resize(static_cast<size_t>(nt));
   pool.parallel_for(nt, [&](int tb, int te) {
   for (int t = tb; t < te; ++t) {
     const auto& tri = triangles[static_cast<size_t>(t)];
@@ -207,7 +207,7 @@ void SelfCollision::build(const std::vector<Vec3>& x, const std::vector<Vec3>& x
     normals[2] = unit_or_zero(f1.cross(f2));
     const double longest = std::sqrt(std::max({e1.squaredNorm(), e2.squaredNorm(), (e2 - e1).squaredNorm()}));
     const double twice_area = n_now.norm();
-    triangle_cone_[static_cast<size_t>(t)][1] =
+    triangle_turn_[static_cast<size_t>(t)] =
         twice_area > 1e-300 ? pad * longest / twice_area : std::numeric_limits<double>::infinity();
   }
   });
@@ -266,7 +266,7 @@ void SelfCollision::build(const std::vector<Vec3>& x, const std::vector<Vec3>& x
         if (normals[0].squaredNorm() == 0.0 || normals[2].squaredNorm() == 0.0) least_cos = -1.0;
         for (int j = 0; j < 3; ++j)
           if (normals[j].squaredNorm() > 0.0) least_cos = std::min(least_cos, axis.dot(normals[j]));
-        most_turn = std::max(most_turn, triangle_cone_[static_cast<size_t>(t)][1]);
+        most_turn = std::max(most_turn, triangle_turn_[static_cast<size_t>(t)]);
       }
       patch.axis = axis;
       patch.half_angle = least_cos > 0.0 && most_turn < 1.0

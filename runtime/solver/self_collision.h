@@ -1,7 +1,8 @@
 // Cloth self-collision: vertex–triangle proximity with a thickness and a
 // remembered side. Candidate pairs are found when the solver asks (when a
-// vertex has left the box the last search gave it) with a spatial hash of the
-// triangles' swept boxes, and coloured so that pairs of one colour share no
+// vertex has left the box the last search gave it) from the triangles' swept
+// boxes, patch by patch, leaving out pairs of patches that lie in one smooth
+// piece of cloth, and coloured so that pairs of one colour share no
 // vertex; each substep then projects the pairs Gauss–Seidel style, colour
 // by colour (parallel within a colour), so the result does not depend on
 // the thread count and stacks of layers converge quickly.
@@ -83,7 +84,7 @@ class SelfCollision {
     Box triangles;  // the union of its triangles' swept boxes
     Box vertices;   // of the swept boxes of the vertices it owns, grown by the thickness
     Eigen::Vector3d axis = Eigen::Vector3d::Zero();  // of its normal cone
-    double half_angle = 0.0;                         // radians; ≥ π/2: not one smooth piece
+    double half_angle = 0.0;                         // radians; π where no cone bounds it
   };
   void build_patches(const std::vector<std::array<int, 3>>& triangles, int num_vertices);
   std::vector<int> patch_offsets_, patch_triangles_;  // each patch's triangles (CSR)
@@ -91,7 +92,7 @@ class SelfCollision {
   std::vector<int> adjacent_offsets_, adjacent_;      // patches sharing a vertex with each (CSR, sorted)
   std::vector<Patch> patches_;
   std::vector<TriangleEntry> entries_;                // in patch order
-  std::vector<std::array<double, 2>> triangle_cone_;  // least cos to the patch axis, pad over height
+  std::vector<double> triangle_turn_;                 // how far the pad may turn each triangle: tan, pad over least height
   std::vector<Eigen::Vector3d> triangle_normals_;     // three a triangle: now, mid-path, at x_end
   std::vector<int> patch_bucket_offsets_, patch_bucket_entries_;  // the patches' hash
   std::vector<std::vector<int>> partners_of_;
