@@ -200,6 +200,17 @@ TEST(CrossingCount, ASheetSaggingByAHairHasNone) {
 }  // namespace
 }  // namespace drape::runtime
 
+// The triangles of an nu x nv grid of vertices numbered row by row from
+// `first`, appended to `tris`.
+static void append_grid_triangles(int nu, int nv, int first, std::vector<std::array<int, 3>>* tris) {
+  for (int j = 0; j + 1 < nv; ++j)
+    for (int i = 0; i + 1 < nu; ++i) {
+      const int a = first + j * nu + i;
+      tris->push_back({a, a + 1, a + nu + 1});
+      tris->push_back({a, a + nu + 1, a + nu});
+    }
+}
+
 // The candidate search lists each (vertex, triangle) pair once, however
 // the hash's buckets fall (a triangle whose own cells share a bucket is in
 // that bucket twice): a crumpled 20 x 20 sheet, one vertex in five about to
@@ -220,12 +231,7 @@ TEST(SelfContactSearch, EachCandidatePairIsListedOnce) {
         x_end.push_back(x.back() + (fast ? Eigen::Vector3d(far(rng), far(rng), far(rng))
                                          : Eigen::Vector3d(0.1 * jitter(rng), 0.1 * jitter(rng), 0.1 * jitter(rng))));
       }
-    for (int j = 0; j + 1 < n; ++j)
-      for (int i = 0; i + 1 < n; ++i) {
-        const int a = j * n + i;
-        tris.push_back({a, a + 1, a + n + 1});
-        tris.push_back({a, a + n + 1, a + n});
-      }
+    append_grid_triangles(n, n, 0, &tris);
     drape::runtime::ThreadPool pool(1);
     drape::runtime::SelfCollision search;
     search.build(x, x_end, tris, 0.002, 0.003, pool);
@@ -263,13 +269,7 @@ TEST(SelfContactSearch, FindsEveryPairOfLayersWithinTheThickness) {
           x_end.push_back(x.back() + (fast ? Eigen::Vector3d(far(rng), far(rng), far(rng))
                                            : Eigen::Vector3d(still(rng), still(rng), still(rng))));
         }
-    for (int layer = 0; layer < 2; ++layer)
-      for (int j = 0; j + 1 < n; ++j)
-        for (int i = 0; i + 1 < n; ++i) {
-          const int a = layer * n * n + j * n + i;
-          tris.push_back({a, a + 1, a + n + 1});
-          tris.push_back({a, a + n + 1, a + n});
-        }
+    for (int layer = 0; layer < 2; ++layer) append_grid_triangles(n, n, layer * n * n, &tris);
     drape::runtime::ThreadPool pool(2);
     drape::runtime::SelfCollision search;
     search.build(x, x_end, tris, 0.002, thickness, pool);
@@ -320,12 +320,7 @@ TEST(SelfContactSearch, SkipsSmoothClothAndFindsBothLayersOfAFold) {
       x.push_back(p);
       x_end.push_back(p + Eigen::Vector3d(1e-5 * std::sin(i + 3.0 * j), 0.0, 0.0));
     }
-  for (int j = 0; j + 1 < nv; ++j)
-    for (int i = 0; i + 1 < nu; ++i) {
-      const int a = j * nu + i;
-      tris.push_back({a, a + 1, a + nu + 1});
-      tris.push_back({a, a + nu + 1, a + nu});
-    }
+  append_grid_triangles(nu, nv, 0, &tris);
   drape::runtime::ThreadPool pool(2);
   drape::runtime::SelfCollision search;
   search.build(x, x_end, tris, 0.001, thickness, pool);
