@@ -211,6 +211,12 @@ static void append_grid_triangles(int nu, int nv, int first, std::vector<std::ar
     }
 }
 
+// How far vertex p is from the nearest point of triangle tri.
+static double vertex_triangle_gap(const std::vector<Eigen::Vector3d>& x, int p, const std::array<int, 3>& tri) {
+  const Eigen::Vector3d b = drape::runtime::closest_point_barycentric(x[static_cast<size_t>(p)], x[tri[0]], x[tri[1]], x[tri[2]]);
+  return (x[static_cast<size_t>(p)] - (b[0] * x[tri[0]] + b[1] * x[tri[1]] + b[2] * x[tri[2]])).norm();
+}
+
 // The candidate search lists each (vertex, triangle) pair once, however
 // the hash's buckets fall (a triangle whose own cells share a bucket is in
 // that bucket twice): a crumpled 20 x 20 sheet, one vertex in five about to
@@ -280,13 +286,12 @@ TEST(SelfContactSearch, FindsEveryPairOfLayersWithinTheThickness) {
       for (int t = 0; t < static_cast<int>(tris.size()); ++t) {
         const auto& tri = tris[static_cast<size_t>(t)];
         if ((p < n * n) == (tri[0] < n * n)) continue;  // the same sheet
-        const Eigen::Vector3d b = drape::runtime::closest_point_barycentric(x[static_cast<size_t>(p)], x[tri[0]], x[tri[1]], x[tri[2]]);
-        const Eigen::Vector3d q = b[0] * x[tri[0]] + b[1] * x[tri[1]] + b[2] * x[tri[2]];
-        if ((x[static_cast<size_t>(p)] - q).norm() >= thickness) continue;
+        const double apart = vertex_triangle_gap(x, p, tri);
+        if (apart >= thickness) continue;
         ++close_pairs;
         EXPECT_TRUE(std::binary_search(listed.begin(), listed.end(), std::make_pair(p, t)))
-            << "vertex " << p << " and triangle " << t << " are " << (x[static_cast<size_t>(p)] - q).norm() * 1000
-            << " mm apart and not paired, trial " << trial;
+            << "vertex " << p << " and triangle " << t << " are " << apart * 1000 << " mm apart and not paired, trial "
+            << trial;
       }
   }
   EXPECT_GT(close_pairs, 2000);
@@ -337,13 +342,11 @@ TEST(SelfContactSearch, SkipsSmoothClothAndFindsBothLayersOfAFold) {
       // more than two columns apart along the strip (not neighbours).
       const int ct = std::min({column(tri[0]), column(tri[1]), column(tri[2])});
       if (std::abs(column(p) - ct) <= 2) continue;
-      const Eigen::Vector3d b = drape::runtime::closest_point_barycentric(x[static_cast<size_t>(p)], x[tri[0]], x[tri[1]], x[tri[2]]);
-      const Eigen::Vector3d q = b[0] * x[tri[0]] + b[1] * x[tri[1]] + b[2] * x[tri[2]];
-      if ((x[static_cast<size_t>(p)] - q).norm() >= thickness) continue;
+      const double gap = vertex_triangle_gap(x, p, tri);
+      if (gap >= thickness) continue;
       ++close_pairs;
       EXPECT_TRUE(std::binary_search(listed.begin(), listed.end(), std::make_pair(p, t)))
-          << "vertex " << p << " and triangle " << t << " are " << (x[static_cast<size_t>(p)] - q).norm() * 1000
-          << " mm apart and not paired";
+          << "vertex " << p << " and triangle " << t << " are " << gap * 1000 << " mm apart and not paired";
     }
   EXPECT_GT(close_pairs, 500);
   // The same strip laid out flat: every patch is smooth with itself and
