@@ -134,6 +134,9 @@ struct ClothSolver::Impl {
   // Long-range attachments from each free vertex to its nearest hard pins
   // (CSR), rebuilt when the set of hard pins changes.
   static constexpr int kTethersPerVertex = 4;
+  // The piece of cloth each vertex belongs to (triangles joined by a
+  // vertex): a vertex is tethered only to pins of its own piece.
+  std::vector<int> piece;
   std::vector<int> tether_offsets, tether_pin;
   std::vector<double> tether_length;
   bool tethers_dirty = true;
@@ -221,6 +224,20 @@ void ClothSolver::Impl::build() {
     inv_mass[static_cast<size_t>(i)] = 1.0 / mass[static_cast<size_t>(i)];
   }
   tri_colours = colour_constraints(tris, nv);
+  // The pieces: union-find over the triangles' corners, each piece named by
+  // its lowest vertex.
+  piece.resize(static_cast<size_t>(nv));
+  for (int i = 0; i < nv; ++i) piece[static_cast<size_t>(i)] = i;
+  auto root = [&](int i) {
+    while (piece[static_cast<size_t>(i)] != i) i = piece[static_cast<size_t>(i)] = piece[static_cast<size_t>(piece[static_cast<size_t>(i)])];
+    return i;
+  };
+  for (const auto& tri : tris)
+    for (int k = 1; k < 3; ++k) {
+      const int a = root(tri[0]), b = root(tri[static_cast<size_t>(k)]);
+      if (a != b) piece[static_cast<size_t>(std::max(a, b))] = std::min(a, b);
+    }
+  for (int i = 0; i < nv; ++i) piece[static_cast<size_t>(i)] = root(i);
 
   // Edges and the bending stencils across interior edges.
   std::map<std::pair<int, int>, std::vector<std::pair<int, int>>> edge_faces;  // -> (triangle, opposite)
@@ -354,9 +371,12 @@ void ClothSolver::Impl::build_tethers() {
       if (inv_mass[static_cast<size_t>(i)] <= 0.0) continue;
       best.clear();
       const Vec2& ui = mesh.rest_uv[static_cast<size_t>(i)];
-      for (int p : pins) best.push_back({(mesh.rest_uv[static_cast<size_t>(p)] - ui).norm(), p});
-      std::partial_sort(best.begin(), best.begin() + k, best.end());
-      for (int j = 0; j < k; ++j) {
+      for (int p : pins)
+        if (piece[static_cast<size_t>(p)] == piece[static_cast<size_t>(i)])
+          best.push_back({(mesh.rest_uv[static_cast<size_t>(p)] - ui).norm(), p});
+      const int kept = std::min(k, static_cast<int>(best.size()));
+      std::partial_sort(best.begin(), best.begin() + kept, best.end());
+      for (int j = 0; j < kept; ++j) {
         pin_of[static_cast<size_t>(i * k + j)] = best[static_cast<size_t>(j)].second;
         len_of[static_cast<size_t>(i * k + j)] = best[static_cast<size_t>(j)].first * limit;
       }

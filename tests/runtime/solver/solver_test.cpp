@@ -84,6 +84,29 @@ TEST(ClothSolver, HangingSheetSettlesWithinStrainLimit) {
   EXPECT_LT(h.solver->positions().back().y(), 1.0 - 0.4);
 }
 
+// Two pieces of cloth in one mesh, as the player makes of two garments,
+// their patterns laid over each other: the piece with pinned corners hangs
+// from them and the piece without pins falls freely. A tether to the other
+// piece's pins would hold it up.
+TEST(ClothSolver, ClothIsTetheredOnlyToPinsOfItsOwnPiece) {
+  ClothMesh mesh = test::make_sheet(6, 6, 0.3, 0.3, Vector3d(-0.15, 1.0, 0.0), Vector3d::UnitX(), -Vector3d::UnitY());
+  const ClothMesh loose = test::make_sheet(6, 6, 0.3, 0.3, Vector3d(0.5, 1.0, 0.0), Vector3d::UnitX(), -Vector3d::UnitY());
+  const int first_loose = static_cast<int>(mesh.positions.size());
+  mesh.positions.insert(mesh.positions.end(), loose.positions.begin(), loose.positions.end());
+  mesh.rest_uv.insert(mesh.rest_uv.end(), loose.rest_uv.begin(), loose.rest_uv.end());
+  for (const auto& t : loose.triangles) mesh.triangles.push_back({t[0] + first_loose, t[1] + first_loose, t[2] + first_loose});
+  SolverOptions opt;
+  opt.ground_height = -10.0;
+  ClothSolver s(mesh, cotton(), opt);
+  for (int corner : {0, 5}) s.attach(corner, mesh.positions[static_cast<size_t>(corner)], mesh.positions[static_cast<size_t>(corner)], 1.0);
+  for (int f = 0; f < 30; ++f) s.step(1.0 / 60);
+  ASSERT_TRUE(test::all_finite(s.positions()));
+  // Half a second: the loose piece has fallen most of ½ g t² = 1.23 m (air
+  // drag takes a little), the pinned one still hangs within its height.
+  EXPECT_LT(s.positions()[static_cast<size_t>(first_loose)].y(), 1.0 - 0.8);
+  EXPECT_GT(s.positions()[static_cast<size_t>(first_loose - 1)].y(), 1.0 - 0.4);
+}
+
 // A strip of plain cotton (the scarf's fabric) laid over a bar the size of a
 // shoulder, both halves hanging: the cloth that rests on the bar carries the
 // weight of both, and must still stay within its strain limit at rest.
