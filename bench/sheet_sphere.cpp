@@ -3,10 +3,16 @@
 // origin, self-collision on, 1 s of simulated time at 60 steps per second.
 //
 //   bench_sheet_sphere [N ...] [--threads T] [--seconds S] [--no-self]
+//                      [--no-edge-edge] [--no-creases]
 //                      [--max-disp METRES] [--min-substeps K]
 //
+// Self-collision is the solver's default: vertex–triangle pairs, and edge–edge
+// pairs at the free boundary and at sharp creases. --no-creases keeps the
+// edge–edge pairs at the boundary only; --no-edge-edge leaves them all out.
+//
 // Prints wall time, process CPU time (all threads), substeps, vertex-substeps per second and where the
-// cloth ended (self-intersections, strain), one line per N.
+// cloth ended (self-intersections, strain), one line per N; `pairs` and `ee` are the
+// vertex–triangle and edge–edge candidate pairs of the last step.
 #include <chrono>
 #include <ctime>
 #include <cmath>
@@ -71,7 +77,7 @@ int main(int argc, char** argv) {
   std::vector<int> sizes;
   int threads = 0;
   double seconds = 1.0;
-  bool self = true;
+  bool self = true, edge_edge = true, creases = true;
   double max_disp = 0.0;
   int min_substeps = 4;
   for (int i = 1; i < argc; ++i) {
@@ -83,6 +89,10 @@ int main(int argc, char** argv) {
       max_disp = std::atof(argv[++i]);
     } else if (!std::strcmp(argv[i], "--min-substeps") && i + 1 < argc) {
       min_substeps = std::atoi(argv[++i]);
+    } else if (!std::strcmp(argv[i], "--no-edge-edge")) {
+      edge_edge = false;
+    } else if (!std::strcmp(argv[i], "--no-creases")) {
+      creases = false;
     } else if (!std::strcmp(argv[i], "--no-self")) {
       self = false;
     } else {
@@ -103,14 +113,16 @@ int main(int argc, char** argv) {
   mat.thickness = 0.001;
 
   const double radius = 0.4, size = 1.5, fps = 60.0;
-  std::printf("%6s %8s %8s %8s %10s %14s %9s %8s %8s %9s\n", "N", "verts", "wall_s", "cpu_s", "substeps", "vtx-substep/s",
-              "builds", "pairs", "isect", "strain");
+  std::printf("%6s %8s %8s %8s %10s %14s %9s %8s %6s %8s %9s\n", "N", "verts", "wall_s", "cpu_s", "substeps",
+              "vtx-substep/s", "builds", "pairs", "ee", "isect", "strain");
   for (int n : sizes) {
     Sphere sphere(radius);
     ClothMesh mesh = sheet(n, size, radius + 0.5);
     SolverOptions opt;
     opt.threads = threads;
     opt.self_collision = self;
+    opt.edge_edge_at_boundary = edge_edge;
+    opt.edge_edge_at_creases = edge_edge && creases;
     opt.max_substep_displacement = max_disp;
     opt.min_substeps = min_substeps;
     opt.ground_height = -radius;  // a floor under the sphere
@@ -138,9 +150,9 @@ int main(int argc, char** argv) {
     const auto& st = solver.stats();
     const int isect = drape::runtime::count_self_intersections(solver.positions(), mesh.triangles);
     const auto strain = drape::runtime::edge_strain_stats(mesh.rest_uv, solver.positions(), mesh.triangles);
-    std::printf("%6d %8zu %8.3f %8.3f %10lld %14.3e %9lld %8d %8d %9.4f\n", n, mesh.positions.size(), wall, cpu, st.substeps,
-                static_cast<double>(st.substeps) * static_cast<double>(mesh.positions.size()) / wall,
-                st.collision_builds, st.self_contact_pairs, isect, strain.max);
+    std::printf("%6d %8zu %8.3f %8.3f %10lld %14.3e %9lld %8d %6d %8d %9.4f\n", n, mesh.positions.size(), wall, cpu,
+                st.substeps, static_cast<double>(st.substeps) * static_cast<double>(mesh.positions.size()) / wall,
+                st.collision_builds, st.self_contact_pairs, st.edge_edge_pairs, isect, strain.max);
     const auto& t = st.seconds;
     std::printf("       where the time goes (s): predict %.2f, stretch %.2f, bending %.2f, tethers %.2f, strain limit %.2f, "
                 "contact %.2f, self-contact %.2f, self-contact search %.2f\n",

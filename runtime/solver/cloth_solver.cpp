@@ -862,6 +862,7 @@ void ClothSolver::step(double dt) {
     });
     for (int node : s.attached_nodes)
       s.x_end[static_cast<size_t>(node)] = s.attachments[static_cast<size_t>(node)].to - shift;
+    s.self.set_edge_edge(s.opt.edge_edge_at_boundary, s.opt.edge_edge_at_creases);
     s.self.build(s.x, s.x_end, s.mesh.triangles, 2.0 * s.self_thickness(), s.self_thickness(), s.pool);
     clock.lap(&s.stats.seconds.self_search);
   };
@@ -903,6 +904,7 @@ void ClothSolver::step(double dt) {
   s.stats.steps += 1;
   s.stats.collision_builds = s.self.builds();
   s.stats.self_contact_pairs = static_cast<int>(s.self.contacts().size());
+  s.stats.edge_edge_pairs = static_cast<int>(s.self.edge_contacts().size());
   s.stats.max_strain_before_limit = worst;
 }
 

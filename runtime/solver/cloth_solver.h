@@ -60,6 +60,10 @@ struct SolverOptions {
   int bending_iterations = 1;  // XPBD passes of the bending constraints per substep
   // Self-contact keeps layers max(thickness, this × mean edge length) apart.
   double self_thickness_fraction = 0.15;
+  // Edge–edge self-contact pairs (runtime/solver/self_collision.h) for the
+  // edges of the cloth's free boundary, and for its sharp creases.
+  bool edge_edge_at_boundary = true;
+  bool edge_edge_at_creases = true;
 };
 
 struct SolverStats {
@@ -69,6 +73,7 @@ struct SolverStats {
   long long steps = 0;                // step() calls
   long long collision_builds = 0;     // self-collision candidate searches
   int self_contact_pairs = 0;         // candidate vertex–triangle pairs in the last step
+  int edge_edge_pairs = 0;            // candidate edge–edge pairs in the last step
   int active_self_contacts = 0;       // pairs touching at the last substep
   double max_strain_before_limit = 0.0;  // worst edge strain the clamp corrected in the last step
   int colours = 0;                    // colours of stretch + bending + strain-limit constraints

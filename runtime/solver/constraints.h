@@ -402,6 +402,41 @@ inline Eigen::Vector3d closest_point_barycentric(const Vec3& p, const Vec3& a, c
   return {1 - v - w, v, w};
 }
 
+// The closest points of segments (p1, q1) and (p2, q2), as parameters s, t
+// ∈ [0, 1] along each (Ericson 2005, "Real-Time Collision Detection",
+// 5.1.9).
+inline void closest_points_of_segments(const Vec3& p1, const Vec3& q1, const Vec3& p2, const Vec3& q2, double* s,
+                                       double* t) {
+  const Vec3 d1 = q1 - p1, d2 = q2 - p2, r = p1 - p2;
+  const double a = d1.squaredNorm(), e = d2.squaredNorm(), f = d2.dot(r);
+  constexpr double kEps = 1e-24;
+  if (a <= kEps && e <= kEps) {
+    *s = *t = 0.0;
+    return;
+  }
+  if (a <= kEps) {
+    *s = 0.0;
+    *t = std::clamp(f / e, 0.0, 1.0);
+    return;
+  }
+  const double c = d1.dot(r);
+  if (e <= kEps) {
+    *t = 0.0;
+    *s = std::clamp(-c / a, 0.0, 1.0);
+    return;
+  }
+  const double b = d1.dot(d2), denom = a * e - b * b;
+  *s = denom > 0.0 ? std::clamp((b * f - c * e) / denom, 0.0, 1.0) : 0.0;
+  *t = (b * *s + f) / e;
+  if (*t < 0.0) {
+    *t = 0.0;
+    *s = std::clamp(-c / a, 0.0, 1.0);
+  } else if (*t > 1.0) {
+    *t = 1.0;
+    *s = std::clamp((b - c) / a, 0.0, 1.0);
+  }
+}
+
 // Vertex–triangle proximity with a remembered side (the side of the
 // triangle's plane the vertex was on at the start of the step, `side` = ±1):
 //   C = side · (p − q)·n̂ − thickness ≥ 0,  q = Σ b_i x_i the closest point

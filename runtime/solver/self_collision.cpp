@@ -7,6 +7,7 @@
 #include <limits>
 
 #include "runtime/solver/constraints.h"
+#include "runtime/solver/metrics.h"
 
 namespace drape::runtime {
 
@@ -41,6 +42,8 @@ constexpr size_t kMaxPairsPerVertex = 48;
 // points within the thickness of each other are within thickness / cos θ
 // of each other along the cloth, a fraction of an edge).
 constexpr int kTrianglesPerPatch = 24;
+// Edges per run of edges with one box (SelfCollision::build).
+constexpr int kEdgesPerRun = 8;
 constexpr double kSmoothHalfAngle = 80.0 * 3.14159265358979323846 / 180.0;
 
 }  // namespace
@@ -90,6 +93,42 @@ void SelfCollision::build_patches(const std::vector<std::array<int, 3>>& triangl
   }
   const int np = static_cast<int>(patch_offsets_.size()) - 1;
   patches_.assign(static_cast<size_t>(np), Patch{});
+  // The edges, each owned by the patch of its lowest-numbered triangle, with
+  // their triangles (two inside the cloth; one, and −1, on its boundary; a
+  // third or more, where the mesh is not a manifold, left out).
+  edges_.clear();
+  edge_triangles_.clear();
+  std::vector<int> edge_owner;
+  for (size_t i = 0; i < edges.size();) {
+    size_t j = i;
+    int owner = patch_of[static_cast<size_t>(edges[i][2])];
+    while (j < edges.size() && edges[j][0] == edges[i][0] && edges[j][1] == edges[i][1]) {
+      owner = std::min(owner, patch_of[static_cast<size_t>(edges[j][2])]);
+      ++j;
+    }
+    edges_.push_back({edges[i][0], edges[i][1]});
+    edge_triangles_.push_back({edges[i][2], j - i > 1 ? edges[i + 1][2] : -1});
+    edge_owner.push_back(owner);
+    i = j;
+  }
+  // Numbered patch by patch, so that a patch's edges lie together in memory.
+  {
+    std::vector<int> order(edges_.size());
+    for (size_t e = 0; e < order.size(); ++e) order[e] = static_cast<int>(e);
+    std::stable_sort(order.begin(), order.end(),
+                     [&](int l, int r) { return edge_owner[static_cast<size_t>(l)] < edge_owner[static_cast<size_t>(r)]; });
+    std::vector<std::array<int, 2>> sorted_edges(edges_.size()), sorted_triangles(edges_.size());
+    for (size_t k = 0; k < order.size(); ++k) {
+      sorted_edges[k] = edges_[static_cast<size_t>(order[k])];
+      sorted_triangles[k] = edge_triangles_[static_cast<size_t>(order[k])];
+    }
+    edges_.swap(sorted_edges);
+    edge_triangles_.swap(sorted_triangles);
+  }
+  edge_feature_.assign(edges_.size(), 0);
+  patch_edge_offsets_.assign(static_cast<size_t>(np) + 1, 0);
+  for (int owner : edge_owner) ++patch_edge_offsets_[static_cast<size_t>(owner) + 1];
+  for (int id = 0; id < np; ++id) patch_edge_offsets_[static_cast<size_t>(id) + 1] += patch_edge_offsets_[static_cast<size_t>(id)];
   vertex_patch_.assign(static_cast<size_t>(num_vertices), -1);
   std::vector<std::vector<int>> patches_at(static_cast<size_t>(num_vertices));
   for (int id = 0; id < np; ++id)
@@ -228,6 +267,65 @@ void SelfCollision::build(const std::vector<Vec3>& x, const std::vector<Vec3>& x
     return ((bx.hi - bx.lo).array() * inv_box_size + 2.0).prod() > kMaxCellsPerBox;
   };
 
+  // The edges that get edge–edge pairs (the feature edges): those of the
+  // cloth's free boundary and, if asked, its sharp creases. An edge inside
+  // the cloth is kept off another sheet by the vertex–triangle pairs of its
+  // own two ends where that sheet is flat: the distance to a plane is linear
+  // along a segment, so an edge whose ends are the thickness off it is that
+  // far off it all along. It can only pass through the other sheet round
+  // that sheet's boundary, or over a crease in it that rises between its
+  // ends: at a distance d from the crease, a turn of the normal by δ across
+  // it raises the sheet by about d·tan(δ/2). With creases asked for, an edge
+  // is one when its two triangles' normals, now, midway along the predicted
+  // paths or at their end, differ by more than δ_c, where
+  // d·tan(δ_c/2) = thickness / 2 at d = 3/4 of the mean triangle size (half
+  // the longest edge that could cross it).
+  const int ne = static_cast<int>(edges_.size());
+  const bool any_edge_edge = edge_edge_boundary_ || edge_edge_creases_;
+  if (edge_edge_creases_) {
+    const double crease_reach = 0.75 * std::max(size_sum / nt, 1e-9);
+    const double crease_cos = std::cos(2.0 * std::atan(0.5 * thickness / crease_reach));
+    pool.parallel_for(ne, [&](int eb_first, int eb_last) {
+      for (int e = eb_first; e < eb_last; ++e) {
+        const auto& tt = edge_triangles_[static_cast<size_t>(e)];
+        char feature = edge_edge_boundary_ ? 1 : 0;
+        if (tt[1] >= 0) {
+          const Vec3* n0 = &triangle_normals_[3 * static_cast<size_t>(tt[0])];
+          const Vec3* n1 = &triangle_normals_[3 * static_cast<size_t>(tt[1])];
+          // Two triangles of one orientation have their normals on one
+          // side; a zero normal (a triangle folded flat) makes a crease.
+          feature = 0;
+          for (int j = 0; j < 3; ++j)
+            if (!(n0[j].dot(n1[j]) >= crease_cos)) feature = 1;
+        }
+        edge_feature_[static_cast<size_t>(e)] = feature;
+      }
+    });
+  } else {
+    for (int e = 0; e < ne; ++e)
+      edge_feature_[static_cast<size_t>(e)] =
+          edge_edge_boundary_ && edge_triangles_[static_cast<size_t>(e)][1] < 0 ? 1 : 0;
+  }
+  edge_box_.resize(static_cast<size_t>(ne));
+  // An edge's box: its ends' boxes together.
+  auto edge_box = [&](int e) {
+    const Box& b0 = vertex_box_[static_cast<size_t>(edges_[static_cast<size_t>(e)][0])];
+    const Box& b1 = vertex_box_[static_cast<size_t>(edges_[static_cast<size_t>(e)][1])];
+    return Box{b0.lo.cwiseMin(b1.lo), b0.hi.cwiseMax(b1.hi)};
+  };
+  // Its bounding sphere and its ends' motion, as for a triangle.
+  auto edge_sphere = [&](int e) {
+    const int u = edges_[static_cast<size_t>(e)][0], w = edges_[static_cast<size_t>(e)][1];
+    Sphere sp;
+    sp.centre = 0.5 * (x[static_cast<size_t>(u)] + x[static_cast<size_t>(w)]);
+    sp.radius = 0.5 * (x[static_cast<size_t>(w)] - x[static_cast<size_t>(u)]).norm();
+    const Vec3 move_u = x_end[static_cast<size_t>(u)] - x[static_cast<size_t>(u)];
+    const Vec3 move_w = x_end[static_cast<size_t>(w)] - x[static_cast<size_t>(w)];
+    sp.motion = 0.5 * (move_u + move_w);
+    sp.motion_spread = 0.5 * (move_u - move_w).norm();
+    return sp;
+  };
+
   // Each patch: the box of its triangles, the box of the vertices it owns,
   // and its normal cone (an axis, and the largest angle to it of any of its
   // triangles' normals from x to x_end, plus what the pad may add).
@@ -240,6 +338,19 @@ void SelfCollision::build(const std::vector<Vec3>& x, const std::vector<Vec3>& x
       Patch& patch = patches_[static_cast<size_t>(id)];
       patch.triangles = empty;
       patch.vertices = empty;
+      patch.feature_edges = empty;
+      for (int e = patch_edge_offsets_[static_cast<size_t>(id)];
+           any_edge_edge && e < patch_edge_offsets_[static_cast<size_t>(id) + 1]; ++e) {
+        Box& eb = edge_box_[static_cast<size_t>(e)];
+        eb = edge_box(e);
+        if (runaway(eb)) {
+          eb = empty;
+          continue;
+        }
+        if (!edge_feature_[static_cast<size_t>(e)]) continue;
+        patch.feature_edges.lo = patch.feature_edges.lo.cwiseMin(eb.lo);
+        patch.feature_edges.hi = patch.feature_edges.hi.cwiseMax(eb.hi);
+      }
       Vec3 sum = Vec3::Zero();
       const int kb = patch_offsets_[static_cast<size_t>(id)], ke = patch_offsets_[static_cast<size_t>(id) + 1];
       for (int k = kb; k < ke; ++k) {
@@ -282,6 +393,20 @@ void SelfCollision::build(const std::vector<Vec3>& x, const std::vector<Vec3>& x
     box.lo = box.lo.cwiseMin(Vec3(vb.lo.array() - thickness));
     box.hi = box.hi.cwiseMax(Vec3(vb.hi.array() + thickness));
   }
+
+  // Runs of kEdgesPerRun edges in edge order (along a patch's rows), each
+  // with the box of its edges, so that a feature edge skips a run at once.
+  run_box_.resize(any_edge_edge ? static_cast<size_t>((ne + kEdgesPerRun - 1) / kEdgesPerRun) : 0);
+  pool.parallel_for(static_cast<int>(run_box_.size()), [&](int rb_first, int rb_last) {
+    for (int run = rb_first; run < rb_last; ++run) {
+      Box box = empty;
+      for (int e = run * kEdgesPerRun; e < std::min(ne, (run + 1) * kEdgesPerRun); ++e) {
+        box.lo = box.lo.cwiseMin(edge_box_[static_cast<size_t>(e)].lo);
+        box.hi = box.hi.cwiseMax(edge_box_[static_cast<size_t>(e)].hi);
+      }
+      run_box_[static_cast<size_t>(run)] = box;
+    }
+  });
 
   // The patches whose triangles each patch's vertices are tested against:
   // those whose boxes meet, less the patch itself and those beside it (they
@@ -345,6 +470,22 @@ void SelfCollision::build(const std::vector<Vec3>& x, const std::vector<Vec3>& x
     if (!std::binary_search(first, last, b)) return false;
     return room >= 3.14159265358979323846 || pa.axis.dot(pb.axis) > std::cos(room);
   };
+  // The patches whose boxes may meet `box`, in order, once each.
+  auto patches_meeting = [&](const Box& box, std::vector<int>* seen) {
+    seen->clear();
+    if (!for_patch_cells(box, [&](std::uint32_t h) {
+          for (int k = patch_bucket_offsets_[h]; k < patch_bucket_offsets_[h + 1]; ++k)
+            seen->push_back(patch_bucket_entries_[static_cast<size_t>(k)]);
+        })) {
+      // A box spanning many cells reads every patch.
+      seen->resize(static_cast<size_t>(np));
+      for (int k = 0; k < np; ++k) (*seen)[static_cast<size_t>(k)] = k;
+      return;
+    }
+    seen->insert(seen->end(), wide.begin(), wide.end());
+    std::sort(seen->begin(), seen->end());
+    seen->erase(std::unique(seen->begin(), seen->end()), seen->end());
+  };
   std::vector<std::vector<int>>& partners_of = partners_of_;
   partners_of.resize(static_cast<size_t>(np));
   std::vector<int> skips(static_cast<size_t>(pool.chunks_for(np, 64)), 0);
@@ -367,19 +508,7 @@ void SelfCollision::build(const std::vector<Vec3>& x, const std::vector<Vec3>& x
             }
             list.push_back(other);
           };
-          seen.clear();
-          if (!for_patch_cells(vb, [&](std::uint32_t h) {
-                for (int k = patch_bucket_offsets_[h]; k < patch_bucket_offsets_[h + 1]; ++k)
-                  seen.push_back(patch_bucket_entries_[static_cast<size_t>(k)]);
-              })) {
-            // A vertex box spanning many cells reads every patch.
-            seen.resize(static_cast<size_t>(np));
-            for (int k = 0; k < np; ++k) seen[static_cast<size_t>(k)] = k;
-          } else {
-            seen.insert(seen.end(), wide.begin(), wide.end());
-            std::sort(seen.begin(), seen.end());
-            seen.erase(std::unique(seen.begin(), seen.end()), seen.end());
-          }
+          patches_meeting(vb, &seen);
           for (int other : seen) consider(other);
           std::sort(list.begin(), list.end());
         }
@@ -394,6 +523,47 @@ void SelfCollision::build(const std::vector<Vec3>& x, const std::vector<Vec3>& x
     partners_.insert(partners_.end(), list.begin(), list.end());
     partner_offsets_.push_back(static_cast<int>(partners_.size()));
   }
+  // The patches each patch's feature edges are tested against: those whose
+  // triangles' box (which holds the edges the patch owns) meets the box of
+  // its feature edges grown by the thickness, less those that lie with it
+  // in one smooth piece of cloth. Where that box spans too many cells (the
+  // feature edges of a flapping patch lie far apart), each feature edge
+  // reads the cells of its own box instead; one whose own box spans too
+  // many is left out of this search, as a runaway is.
+  edge_partners_of_.resize(static_cast<size_t>(np));
+  pool.parallel_chunks(
+      np,
+      [&](int, int pb, int pe) {
+        std::vector<int> seen;
+        auto read = [&](std::uint32_t h) {
+          for (int k = patch_bucket_offsets_[h]; k < patch_bucket_offsets_[h + 1]; ++k)
+            seen.push_back(patch_bucket_entries_[static_cast<size_t>(k)]);
+        };
+        for (int id = pb; id < pe; ++id) {
+          auto& list = edge_partners_of_[static_cast<size_t>(id)];
+          list.clear();
+          const Box& own = patches_[static_cast<size_t>(id)].feature_edges;
+          if (!(own.lo.x() <= own.hi.x())) continue;
+          const Box grown{own.lo.array() - thickness, own.hi.array() + thickness};
+          seen.clear();
+          if (!for_patch_cells(grown, read)) {
+            for (int e = patch_edge_offsets_[static_cast<size_t>(id)]; e < patch_edge_offsets_[static_cast<size_t>(id) + 1]; ++e) {
+              Box& eb = edge_box_[static_cast<size_t>(e)];
+              if (!edge_feature_[static_cast<size_t>(e)] || !(eb.lo.x() <= eb.hi.x())) continue;
+              if (!for_patch_cells(Box{eb.lo.array() - thickness, eb.hi.array() + thickness}, read)) eb = empty;
+            }
+          }
+          seen.insert(seen.end(), wide.begin(), wide.end());
+          std::sort(seen.begin(), seen.end());
+          seen.erase(std::unique(seen.begin(), seen.end()), seen.end());
+          for (int other : seen) {
+            const Box& tb = patches_[static_cast<size_t>(other)].triangles;
+            if (!overlaps(grown.lo, grown.hi, tb.lo, tb.hi) || smooth_together(id, other)) continue;
+            list.push_back(other);
+          }
+        }
+      },
+      64);
 
   // Query every vertex box (grown by the thickness) against the triangles
   // of its patch's partners.
@@ -507,11 +677,140 @@ void SelfCollision::build(const std::vector<Vec3>& x, const std::vector<Vec3>& x
   for (int c = 0; c < chunks; ++c) contacts_.insert(contacts_.end(), per_thread_[static_cast<size_t>(c)].begin(),
                                                    per_thread_[static_cast<size_t>(c)].end());
 
+  // Each feature edge against the edges of its patch's edge partners (a
+  // feature edge against another only from the lower-numbered one): pairs
+  // whose interiors can come within the thickness, their closest points
+  // stacked rather than side by side, and the cloth round them not already
+  // through itself there (a side found then would hold the crossing).
+  edge_contacts_.clear();
+  // Whether either edge passes through a triangle of the other.
+  auto crossing_round = [&](int e1, int e2) {
+    for (const auto& [e, f] : {std::pair{e1, e2}, std::pair{e2, e1}}) {
+      const Vec3& p = x[static_cast<size_t>(edges_[static_cast<size_t>(e)][0])];
+      const Vec3& q = x[static_cast<size_t>(edges_[static_cast<size_t>(e)][1])];
+      for (int t : edge_triangles_[static_cast<size_t>(f)]) {
+        if (t < 0) continue;
+        const auto& tri = triangles[static_cast<size_t>(t)];
+        if (segment_crosses_triangle(p, q, x[static_cast<size_t>(tri[0])], x[static_cast<size_t>(tri[1])],
+                                     x[static_cast<size_t>(tri[2])]))
+          return true;
+      }
+    }
+    return false;
+  };
+  // The feature edges, in order, split evenly between the threads.
+  feature_list_.clear();
+  for (int id = 0; id < np; ++id)
+    for (int e = patch_edge_offsets_[static_cast<size_t>(id)]; e < patch_edge_offsets_[static_cast<size_t>(id) + 1]; ++e)
+      if (edge_feature_[static_cast<size_t>(e)]) feature_list_.push_back({e, id});
+  const int nf = static_cast<int>(feature_list_.size());
+  const int edge_chunks = pool.chunks_for(nf, 256);
+  per_thread_edges_.resize(static_cast<size_t>(edge_chunks));
+  pool.parallel_chunks(nf, [&](int c, int fb_first, int fb_last) {
+    auto& out = per_thread_edges_[static_cast<size_t>(c)];
+    out.clear();
+    std::vector<int> found;
+    // ring[v] == stamp: v is within one edge of an end of the feature edge.
+    std::vector<int> ring(static_cast<size_t>(nv), 0);
+    for (int fi = fb_first; fi < fb_last; ++fi) {
+      const auto [e1, own_patch] = feature_list_[static_cast<size_t>(fi)];
+      const Box& b1 = edge_box_[static_cast<size_t>(e1)];
+      if (!(b1.lo.x() <= b1.hi.x())) continue;
+      const Box q{b1.lo.array() - thickness, b1.hi.array() + thickness};
+      // Held in locals, so that the inner loop below keeps them in registers.
+      const double qlx = q.lo.x(), qly = q.lo.y(), qlz = q.lo.z(), qhx = q.hi.x(), qhy = q.hi.y(), qhz = q.hi.z();
+      const Box* const boxes = edge_box_.data();
+      const Box* const run_boxes = run_box_.data();
+      const int a = edges_[static_cast<size_t>(e1)][0], b = edges_[static_cast<size_t>(e1)][1];
+      const Sphere s1 = edge_sphere(e1);
+      const Vec3& xa = x[static_cast<size_t>(a)];
+      const Vec3& xb = x[static_cast<size_t>(b)];
+      const Vec3 d1 = xb - xa;
+      const double inv_len1_sq = d1.squaredNorm() > 0.0 ? 1.0 / d1.squaredNorm() : 0.0;
+      // The vertices within one edge of either end: an edge with an end
+      // among them lies within two edges of this one along the cloth.
+      const int stamp = fi + 1;
+      for (int v : {a, b}) {
+        ring[static_cast<size_t>(v)] = stamp;
+        for (int k = neighbour_offsets_[static_cast<size_t>(v)]; k < neighbour_offsets_[static_cast<size_t>(v) + 1]; ++k)
+          ring[static_cast<size_t>(neighbours_[static_cast<size_t>(k)])] = stamp;
+      }
+      // In edge order: the partners are sorted, and each owns a run of edges.
+      found.clear();
+      for (int other : edge_partners_of_[static_cast<size_t>(own_patch)]) {
+        const Box& pbx = patches_[static_cast<size_t>(other)].triangles;
+        if (!overlaps(q.lo, q.hi, pbx.lo, pbx.hi)) continue;
+        const int e2_begin = patch_edge_offsets_[static_cast<size_t>(other)];
+        const int e2_end = patch_edge_offsets_[static_cast<size_t>(other) + 1];
+        for (int run = e2_begin / kEdgesPerRun; run * kEdgesPerRun < e2_end; ++run) {
+          const Box& rb = run_boxes[run];
+          if (rb.lo.x() > qhx || rb.hi.x() < qlx || rb.lo.y() > qhy || rb.hi.y() < qly || rb.lo.z() > qhz || rb.hi.z() < qlz)
+            continue;
+          const int run_end = std::min(e2_end, (run + 1) * kEdgesPerRun);
+          for (int e2 = std::max(e2_begin, run * kEdgesPerRun); e2 < run_end; ++e2) {
+            const Box& b2 = boxes[e2];
+            if (b2.lo.x() > qhx || b2.hi.x() < qlx || b2.lo.y() > qhy || b2.hi.y() < qly || b2.lo.z() > qhz ||
+                b2.hi.z() < qlz)
+              continue;
+            if ((edge_feature_[static_cast<size_t>(e2)] && e2 <= e1) || ring[static_cast<size_t>(edges_[static_cast<size_t>(e2)][0])] == stamp ||
+                ring[static_cast<size_t>(edges_[static_cast<size_t>(e2)][1])] == stamp)
+              continue;
+            // The narrow phase's gap test below, bounded cheaply: the gap is
+            // at least the distance from the edge to the other's bounding
+            // sphere less its radius, and the ends' relative motion at most
+            // that of the spheres' centres plus their spreads.
+            const Sphere s2 = edge_sphere(e2);
+            const double reach = thickness + (s1.motion - s2.motion).norm() + s1.motion_spread + s2.motion_spread + 2.0 * pad;
+            const double keep = s1.radius + s2.radius + reach;
+            if ((s1.centre - s2.centre).squaredNorm() > keep * keep) continue;
+            const double along = std::clamp((s2.centre - xa).dot(d1) * inv_len1_sq, 0.0, 1.0);
+            const double keep2 = s2.radius + reach;
+            if ((xa + along * d1 - s2.centre).squaredNorm() <= keep2 * keep2) found.push_back(e2);
+          }
+        }
+      }
+      for (int e2 : found) {
+        const int c2 = edges_[static_cast<size_t>(e2)][0], d2 = edges_[static_cast<size_t>(e2)][1];
+        const Vec3 &xc = x[static_cast<size_t>(c2)], &xd = x[static_cast<size_t>(d2)];
+        double sa = 0, tb = 0;
+        closest_points_of_segments(xa, xb, xc, xd, &sa, &tb);
+        const Vec3 d = (xa + sa * d1) - (xc + tb * (xd - xc));
+        const double gap = d.norm();
+        // Narrow phase: as for a vertex and a triangle, they can only meet
+        // if the gap is less than their relative motion, plus the pad
+        // each, plus the thickness.
+        double relative_motion = 0.0;
+        for (int u : {a, b})
+          for (int w : {c2, d2})
+            relative_motion = std::max(relative_motion, ((x_end[static_cast<size_t>(u)] - x[static_cast<size_t>(u)]) -
+                                                         (x_end[static_cast<size_t>(w)] - x[static_cast<size_t>(w)])).norm());
+        if (gap > thickness + relative_motion + 2.0 * pad) continue;
+        const Vec3 n = d1.cross(xd - xc);
+        const double n_len = n.norm();
+        // Nearly parallel edges have no common normal to keep a side along
+        // (their ends are over each other's faces: vertex–triangle pairs);
+        // closest points side by side give no side either.
+        if (n_len < 0.1 * d1.norm() * (xd - xc).norm()) continue;
+        const double stacked = d.dot(n) / n_len;
+        if (std::abs(stacked) < 0.25 * gap) continue;
+        if (crossing_round(e1, e2)) continue;
+        out.push_back({e1, e2, (stacked >= 0.0 ? 1.0 : -1.0) * n / n_len});
+      }
+    }
+  }, 256);
+  for (const auto& part : per_thread_edges_) edge_contacts_.insert(edge_contacts_.end(), part.begin(), part.end());
+
   // Colour the pairs: a colour's pairs share no vertex.
-  std::vector<std::array<int, 4>> sets(contacts_.size());
+  // Vertex–triangle pairs first, then edge–edge ones.
+  std::vector<std::array<int, 4>> sets(contacts_.size() + edge_contacts_.size());
   for (size_t k = 0; k < contacts_.size(); ++k) {
     const auto& tri = triangles[static_cast<size_t>(contacts_[k].triangle)];
     sets[k] = {contacts_[k].vertex, tri[0], tri[1], tri[2]};
+  }
+  for (size_t k = 0; k < edge_contacts_.size(); ++k) {
+    const auto& ea = edges_[static_cast<size_t>(edge_contacts_[k].edge_a)];
+    const auto& eb = edges_[static_cast<size_t>(edge_contacts_[k].edge_b)];
+    sets[contacts_.size() + k] = {ea[0], ea[1], eb[0], eb[1]};
   }
   colours_ = colour_constraints(sets, nv);
 }
@@ -537,10 +836,53 @@ int SelfCollision::project(std::vector<Vec3>& x, const std::vector<Vec3>& x_prev
                            const std::vector<double>& inv_mass,
                            const std::vector<std::array<int, 3>>& triangles, double thickness, double mu,
                            double max_push, ThreadPool& pool) {
-  if (contacts_.empty()) return 0;
+  if (contacts_.empty() && edge_contacts_.empty()) return 0;
   std::atomic<int> active{0};
+  const int vertex_pairs = static_cast<int>(contacts_.size());
+  // An edge–edge pair: the closest points of the two edges' interiors are
+  // pushed apart along the edges' common normal, to the side they were
+  // found on, with friction as for a vertex and a face.
+  auto solve_edges = [&](int k) {
+    const auto& c = edge_contacts_[static_cast<size_t>(k)];
+    const auto& ea = edges_[static_cast<size_t>(c.edge_a)];
+    const auto& eb = edges_[static_cast<size_t>(c.edge_b)];
+    Vec3& a = x[static_cast<size_t>(ea[0])];
+    Vec3& b = x[static_cast<size_t>(ea[1])];
+    Vec3& cc = x[static_cast<size_t>(eb[0])];
+    Vec3& d = x[static_cast<size_t>(eb[1])];
+    // Most pairs are apart: edge a a thickness beyond edge b along the
+    // normal found at the search is at least that far from it.
+    if (std::min(a.dot(c.normal), b.dot(c.normal)) - std::max(cc.dot(c.normal), d.dot(c.normal)) >= thickness)
+      return false;
+    const Vec3 n_raw = (b - a).cross(d - cc);
+    const double n_len = n_raw.norm();
+    if (n_len < 1e-18) return false;
+    double s = 0, t = 0;
+    closest_points_of_segments(a, b, cc, d, &s, &t);
+    // At an end of either edge the nearest feature is a vertex: the
+    // vertex–triangle pairs' business.
+    if (s <= 0.0 || s >= 1.0 || t <= 0.0 || t >= 1.0) return false;
+    const Vec3 n = (n_raw.dot(c.normal) >= 0.0 ? 1.0 : -1.0) * n_raw / n_len;
+    double value = ((a + s * (b - a)) - (cc + t * (d - cc))).dot(n) - thickness;
+    if (value >= 0.0) return false;
+    value = std::max(value, -max_push);
+    const double wa = inv_mass[static_cast<size_t>(ea[0])], wb = inv_mass[static_cast<size_t>(ea[1])];
+    const double wc = inv_mass[static_cast<size_t>(eb[0])], wd = inv_mass[static_cast<size_t>(eb[1])];
+    const double wsum = (1 - s) * (1 - s) * wa + s * s * wb + (1 - t) * (1 - t) * wc + t * t * wd;
+    if (wsum <= 0.0) return false;
+    Vec3 impulse = n * (-value / wsum);
+    const Vec3 rel = ((1 - s) * (a - x_prev[static_cast<size_t>(ea[0])]) + s * (b - x_prev[static_cast<size_t>(ea[1])])) -
+                     ((1 - t) * (cc - x_prev[static_cast<size_t>(eb[0])]) + t * (d - x_prev[static_cast<size_t>(eb[1])]));
+    impulse += friction_correction(rel - rel.dot(n) * n, -value, mu) / wsum;
+    a += ((1 - s) * wa) * impulse;
+    b += (s * wb) * impulse;
+    cc -= ((1 - t) * wc) * impulse;
+    d -= (t * wd) * impulse;
+    return true;
+  };
   // Returns whether the pair touched (and was pushed apart).
   auto solve = [&](int k) {
+    if (k >= vertex_pairs) return solve_edges(k - vertex_pairs);
     const auto& c = contacts_[static_cast<size_t>(k)];
     const auto& tri = triangles[static_cast<size_t>(c.triangle)];
     Vec3& p = x[static_cast<size_t>(c.vertex)];

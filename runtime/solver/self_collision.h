@@ -1,16 +1,24 @@
-// Cloth self-collision: vertex–triangle proximity with a thickness and a
-// remembered side. Candidate pairs are found when the solver asks (when a
-// vertex has left the box the last search gave it) from the triangles' swept
+// Cloth self-collision: vertex–triangle and edge–edge proximity with a
+// thickness and a remembered side. Candidate pairs are found when the solver
+// asks (when a vertex has left the box the last search gave it) from swept
 // boxes, patch by patch, leaving out pairs of patches that lie in one smooth
-// piece of cloth, and coloured so that pairs of one colour share no
-// vertex; each substep then projects the pairs Gauss–Seidel style, colour
-// by colour (parallel within a colour), so the result does not depend on
-// the thread count and stacks of layers converge quickly.
+// piece of cloth, and coloured so that pairs of one colour share no vertex;
+// each substep then projects the pairs Gauss–Seidel style, colour by colour
+// (parallel within a colour), so the result does not depend on the thread
+// count and stacks of layers converge quickly.
 //
 // Layer safety: a pair remembers on which side of the triangle's plane the
-// vertex was when the pair was found, and the projection always pushes the
-// vertex back to that side, so a vertex that moves more than the thickness
-// in one substep still cannot end up behind a layer it was in front of.
+// vertex was when the pair was found (for two edges, which way their common
+// normal pointed), and the projection always pushes back to that side, so a
+// vertex that moves more than the thickness in one substep still cannot end
+// up behind a layer it was in front of.
+//
+// Edge–edge pairs are made for the feature edges only: those of the cloth's
+// free boundary, where a layer can otherwise slip round the edge of another
+// with no vertex ever near a face, and its sharp creases, whose ridge can
+// rise through another sheet between that sheet's vertices. Inside smooth
+// cloth an edge whose two ends are held off the other sheet is held off it
+// all along (self_collision.cpp says why).
 #pragma once
 #include <array>
 #include <vector>
@@ -26,6 +34,17 @@ struct VertexTriangleContact {
   int vertex = 0;
   int triangle = 0;
   double side = 1.0;  // +1: in front of the triangle's normal (b−a)×(c−a), −1 behind
+};
+
+// Two edges of the cloth that cross near each other: the closest points of
+// (a, b) and (c, d) must stay `thickness` apart along the edges' common
+// normal ±(b − a) × (d − c), on the side they were on when found.
+struct EdgeEdgeContact {
+  int edge_a = 0, edge_b = 0;  // into SelfCollision::edges()
+  // The edges' unit common normal when found, turned to point from edge b
+  // to edge a: the current normal is taken the way that agrees with it, so
+  // that it does not flip when the edges turn past parallel.
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitY();
 };
 
 class SelfCollision {
@@ -53,7 +72,19 @@ class SelfCollision {
               const std::vector<double>& inv_mass, const std::vector<std::array<int, 3>>& triangles,
               double thickness, double mu, double max_push, ThreadPool& pool);
 
+  // Which edges get edge–edge pairs, from the next build() on: those of the
+  // cloth's free boundary, and its sharp creases (both on by default).
+  void set_edge_edge(bool at_boundary, bool at_creases) {
+    edge_edge_boundary_ = at_boundary;
+    edge_edge_creases_ = at_creases;
+  }
+
   const std::vector<VertexTriangleContact>& contacts() const { return contacts_; }
+  // Edge–edge pairs: a feature edge and another edge whose interiors can
+  // come within the thickness, neither within two edges of the other along
+  // the cloth (those lie beside each other in its surface).
+  const std::vector<EdgeEdgeContact>& edge_contacts() const { return edge_contacts_; }
+  const std::vector<std::array<int, 2>>& edges() const { return edges_; }
   int builds() const { return builds_; }
   int patches() const { return static_cast<int>(patches_.size()); }
   int smooth_skips() const { return smooth_skips_; }
@@ -83,12 +114,24 @@ class SelfCollision {
   struct Patch {
     Box triangles;  // the union of its triangles' swept boxes
     Box vertices;   // of the swept boxes of the vertices it owns, grown by the thickness
+    Box feature_edges;  // of the swept boxes of its feature edges (below)
     Eigen::Vector3d axis = Eigen::Vector3d::Zero();  // of its normal cone
     double half_angle = 0.0;                         // radians; π where no cone bounds it
   };
   void build_patches(const std::vector<std::array<int, 3>>& triangles, int num_vertices);
   std::vector<int> patch_offsets_, patch_triangles_;  // each patch's triangles (CSR)
   std::vector<int> vertex_patch_;                     // the patch that owns each vertex (−1: none)
+  std::vector<std::array<int, 2>> edges_;             // the mesh's edges (lower vertex, higher)
+  std::vector<int> patch_edge_offsets_;               // the edges each patch owns: a range, as they are numbered
+  std::vector<std::array<int, 2>> edge_triangles_;    // each edge's triangles (−1: none, on the boundary)
+  std::vector<char> edge_feature_;                    // on the boundary or a crease at this search
+  std::vector<Box> edge_box_;                         // each edge's swept box at this search (empty: a runaway)
+  std::vector<Box> run_box_;                          // of each run of edges in edge order
+  std::vector<std::array<int, 2>> feature_list_;      // the feature edges at this search, with their patches
+  std::vector<EdgeEdgeContact> edge_contacts_;
+  std::vector<std::vector<EdgeEdgeContact>> per_thread_edges_;
+  std::vector<std::vector<int>> edge_partners_of_;    // the patches each patch's feature edges are tested against
+  bool edge_edge_boundary_ = true, edge_edge_creases_ = true;
   std::vector<int> adjacent_offsets_, adjacent_;      // patches sharing a vertex with each (CSR, sorted)
   std::vector<Patch> patches_;
   std::vector<TriangleEntry> entries_;                // in patch order

@@ -1,7 +1,9 @@
 // Layer safety: stacked and wrapped cloth must never pass through itself.
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <random>
+#include <set>
 
 #include <gtest/gtest.h>
 
@@ -359,3 +361,176 @@ TEST(SelfContactSearch, SkipsSmoothClothAndFindsBothLayersOfAFold) {
   EXPECT_TRUE(flat_search.contacts().empty());
   EXPECT_GE(flat_search.smooth_skips(), flat_search.patches());
 }
+
+namespace drape::runtime {
+namespace {
+
+using Eigen::Vector3d;
+
+// Two strips crossing like a plus sign, each two vertices wide, with no
+// vertex of either over (or under) the other's faces: where they cross,
+// only their edges meet. Strip A lies along z, strip B along x at `height`
+// above it; the vertices along each strip are 5 cm apart, none within
+// 1 cm of the crossing.
+struct CrossingStrips {
+  ClothMesh mesh;
+  int a_vertices = 0;  // A's come first
+};
+CrossingStrips crossing_strips(double height) {
+  CrossingStrips s;
+  s.mesh = test::make_sheet(6, 2, 0.25, 0.02, Vector3d(-0.01, 0.0, -0.125), Vector3d::UnitZ(), Vector3d::UnitX());
+  s.a_vertices = static_cast<int>(s.mesh.positions.size());
+  append(&s.mesh, test::make_sheet(6, 2, 0.25, 0.02, Vector3d(-0.125, height, -0.01), Vector3d::UnitX(),
+                                   Vector3d::UnitZ()));
+  return s;
+}
+
+// The search pairs the edges of the cloth's free boundary with every edge
+// they cross within the thickness, where no vertex is near a face: two
+// crossing strips 2 mm apart (thickness 3 mm). Every pair of edges, one
+// from each strip and one of them on a boundary, whose closest points lie
+// inside both and within the thickness is listed, by brute force; with
+// edge–edge pairs turned off, none is.
+TEST(SelfContactSearch, PairsBoundaryEdgesWithTheEdgesTheyCross) {
+  const double thickness = 0.003;
+  const CrossingStrips strips = crossing_strips(0.002);
+  const auto& x = strips.mesh.positions;
+  const auto& tris = strips.mesh.triangles;
+  drape::runtime::ThreadPool pool(2);
+  drape::runtime::SelfCollision search;
+  search.build(x, x, tris, 0.001, thickness, pool);
+  // Only the edges meet: no vertex is within the thickness of a face.
+  for (int p = 0; p < static_cast<int>(x.size()); ++p)
+    for (const auto& tri : tris)
+      if ((p < strips.a_vertices) != (tri[0] < strips.a_vertices)) {
+        ASSERT_GE(vertex_triangle_gap(x, p, tri), thickness);
+      }
+  // Boundary edges: those with one triangle.
+  std::map<std::pair<int, int>, int> triangles_at;
+  for (const auto& tri : tris)
+    for (int k = 0; k < 3; ++k) ++triangles_at[std::minmax(tri[static_cast<size_t>(k)], tri[static_cast<size_t>((k + 1) % 3)])];
+  const auto& edges = search.edges();
+  std::set<std::pair<int, int>> listed;
+  for (const auto& c : search.edge_contacts()) listed.insert(std::minmax(c.edge_a, c.edge_b));
+  int expected = 0;
+  for (int e = 0; e < static_cast<int>(edges.size()); ++e)
+    for (int f = 0; f < static_cast<int>(edges.size()); ++f) {
+      const auto& ee = edges[static_cast<size_t>(e)];
+      const auto& ff = edges[static_cast<size_t>(f)];
+      if (!(ee[0] < strips.a_vertices && ff[0] >= strips.a_vertices)) continue;  // one from each strip
+      const bool boundary = triangles_at[{ee[0], ee[1]}] == 1 || triangles_at[{ff[0], ff[1]}] == 1;
+      double s = 0, t = 0;
+      closest_points_of_segments(x[static_cast<size_t>(ee[0])], x[static_cast<size_t>(ee[1])],
+                                 x[static_cast<size_t>(ff[0])], x[static_cast<size_t>(ff[1])], &s, &t);
+      const Vector3d p = x[static_cast<size_t>(ee[0])] + s * (x[static_cast<size_t>(ee[1])] - x[static_cast<size_t>(ee[0])]);
+      const Vector3d q = x[static_cast<size_t>(ff[0])] + t * (x[static_cast<size_t>(ff[1])] - x[static_cast<size_t>(ff[0])]);
+      if (s <= 0.0 || s >= 1.0 || t <= 0.0 || t >= 1.0 || (p - q).norm() >= thickness) continue;
+      if (!boundary) {
+        EXPECT_FALSE(listed.count(std::minmax(e, f))) << "two inner edges paired";
+        continue;
+      }
+      ++expected;
+      EXPECT_TRUE(listed.count(std::minmax(e, f))) << "edges " << e << " and " << f << " cross "
+                                                   << (p - q).norm() * 1000 << " mm apart and are not paired";
+    }
+  // Each strip's two sides cross the other's two sides and its diagonal.
+  EXPECT_GE(expected, 8);
+  // The normal points from edge b's strip to edge a's: up when a is B's.
+  for (const auto& c : search.edge_contacts()) {
+    const double up = edges[static_cast<size_t>(c.edge_a)][0] >= strips.a_vertices ? 1.0 : -1.0;
+    EXPECT_GT(up * c.normal.y(), 0.99);
+  }
+  drape::runtime::SelfCollision without;
+  without.set_edge_edge(false, false);
+  without.build(x, x, tris, 0.001, thickness, pool);
+  EXPECT_TRUE(without.edge_contacts().empty());
+}
+
+// Over a sharp crease a sheet's edges can pass through another sheet with
+// no vertex near a face: sheet A folded into a roof (a right angle at its
+// ridge, one long edge), sheet B flat 2 mm over the ridge (thickness
+// 3 mm), no vertex of either within the thickness of the other's faces.
+// With creases on, every edge of B that crosses the ridge within the
+// thickness is paired with it, the inner ones too; with them off, only
+// B's two boundary rows are.
+TEST(SelfContactSearch, PairsTheEdgesThatCrossASharpCrease) {
+  const double thickness = 0.003, ridge = 0.1, gap = 0.002;
+  std::vector<Vector3d> x = {{0, ridge, -0.2},          {0, ridge, 0.2},          {-0.1, ridge - 0.1, -0.2},
+                             {-0.1, ridge - 0.1, 0.2}, {0.1, ridge - 0.1, -0.2}, {0.1, ridge - 0.1, 0.2}};
+  std::vector<std::array<int, 3>> tris = {{0, 2, 3}, {0, 3, 1}, {0, 1, 5}, {0, 5, 4}};
+  const int a_vertices = static_cast<int>(x.size());
+  // B: 4 × 3 vertices, x at ±2.5 and ±7.5 cm (none over the ridge), z at
+  // −5, 0 and 5 cm.
+  const ClothMesh b =
+      test::make_sheet(4, 3, 0.15, 0.1, Vector3d(-0.075, ridge + gap, -0.05), Vector3d::UnitX(), Vector3d::UnitZ());
+  for (const auto& p : b.positions) x.push_back(p);
+  for (const auto& t : b.triangles) tris.push_back({t[0] + a_vertices, t[1] + a_vertices, t[2] + a_vertices});
+  for (int p = 0; p < static_cast<int>(x.size()); ++p)
+    for (const auto& tri : tris)
+      if ((p < a_vertices) != (tri[0] < a_vertices)) {
+        ASSERT_GE(vertex_triangle_gap(x, p, tri), thickness);
+      }
+  drape::runtime::ThreadPool pool(1);
+  auto ridge_partners = [&](bool creases) {
+    drape::runtime::SelfCollision search;
+    search.set_edge_edge(true, creases);
+    search.build(x, x, tris, 0.0005, thickness, pool);
+    std::set<std::array<int, 2>> crossing;  // B's edges paired with the ridge (0, 1)
+    for (const auto& c : search.edge_contacts()) {
+      const auto& ea = search.edges()[static_cast<size_t>(c.edge_a)];
+      const auto& eb = search.edges()[static_cast<size_t>(c.edge_b)];
+      if (ea == std::array<int, 2>{0, 1}) crossing.insert(eb);
+      if (eb == std::array<int, 2>{0, 1}) crossing.insert(ea);
+    }
+    return crossing;
+  };
+  // B's edges across the ridge: in each of its three rows (z = −5, 0,
+  // 5 cm) the edge from x = −2.5 to 2.5 cm, and the diagonals of the two
+  // middle cells.
+  const std::set<std::array<int, 2>> with = ridge_partners(true), without = ridge_partners(false);
+  EXPECT_EQ(with.size(), 5u);
+  for (int row : {0, 1, 2}) EXPECT_TRUE(with.count({a_vertices + 4 * row + 1, a_vertices + 4 * row + 2})) << "row " << row;
+  EXPECT_EQ(without.size(), 2u);
+  for (int row : {0, 2}) EXPECT_TRUE(without.count({a_vertices + 4 * row + 1, a_vertices + 4 * row + 2})) << "row " << row;
+}
+
+// A strip dropped across another, where only their edges meet (no vertex
+// of either comes over the other's faces), stays on top: strip A is held
+// at its four end vertices 20 cm up, strip B falls onto it from 2 cm above
+// and hangs over it. With the boundary's edge–edge pairs turned off, the
+// same strip falls straight through, which is what the pairs are for.
+TEST(Layers, AStripDroppedAcrossAnotherStaysOnTopWhereOnlyTheirEdgesMeet) {
+  for (const bool edge_edge : {true, false}) {
+    CrossingStrips strips = crossing_strips(0.02);
+    for (auto& p : strips.mesh.positions) p.y() += 0.2;
+    SolverOptions opt;
+    opt.edge_edge_at_boundary = opt.edge_edge_at_creases = edge_edge;
+    ClothSolver s(strips.mesh, cotton(), opt);
+    // A's ends: the first and last vertex of each of its two rows.
+    for (int node : {0, 5, 6, 11})
+      s.attach(node, strips.mesh.positions[static_cast<size_t>(node)], strips.mesh.positions[static_cast<size_t>(node)], 1.0);
+    for (int f = 0; f < 60; ++f) {
+      s.step(1.0 / 60);
+      ASSERT_TRUE(test::all_finite(s.positions()));
+    }
+    // The heights at the crossing: the middle of A's middle quad (vertices
+    // 2, 3, 8, 9) and of B's (12 + the same).
+    double a_mid = 0.0, b_mid = 0.0;
+    for (int k : {2, 3, 8, 9}) {
+      a_mid += 0.25 * s.positions()[static_cast<size_t>(k)].y();
+      b_mid += 0.25 * s.positions()[static_cast<size_t>(strips.a_vertices + k)].y();
+    }
+    if (edge_edge) {
+      EXPECT_GT(b_mid, a_mid) << "B fell through A";
+      EXPECT_EQ(count_self_intersections(s.positions(), strips.mesh.triangles), 0);
+      EXPECT_GT(s.stats().edge_edge_pairs, 0);
+      // It hangs over A: its ends have fallen well below the crossing.
+      EXPECT_LT(s.positions()[static_cast<size_t>(strips.a_vertices)].y(), a_mid - 0.03);
+    } else {
+      EXPECT_LT(b_mid, a_mid - 0.05) << "without edge–edge pairs B should have fallen through A";
+    }
+  }
+}
+
+}  // namespace
+}  // namespace drape::runtime
