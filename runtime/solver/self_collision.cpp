@@ -7,7 +7,6 @@
 #include <limits>
 
 #include "runtime/solver/constraints.h"
-#include "runtime/solver/metrics.h"
 
 namespace drape::runtime {
 
@@ -31,10 +30,12 @@ inline Eigen::Vector3d unit_or_zero(const Eigen::Vector3d& v) {
 }
 
 // Boxes of the mean size a single box may span (a 16 x 16 x 16 block), and
-// the candidate triangles kept per vertex (the nearest): both bound the search's cost
+// the candidate triangles kept per vertex and edges per feature edge (the
+// nearest): they bound the search's cost
 // when the cloth is crumpled into a pile or something has gone wrong.
 constexpr double kMaxCellsPerBox = 4096.0;
 constexpr size_t kMaxPairsPerVertex = 48;
+constexpr size_t kMaxPairsPerEdge = 16;
 // Patches (SelfCollision::build_patches): how many triangles each is grown
 // to, and how far from one axis the normals of a piece of cloth may turn for
 // it to count as smooth (below 90°: a piece whose normals all stay within
@@ -683,17 +684,26 @@ void SelfCollision::build(const std::vector<Vec3>& x, const std::vector<Vec3>& x
   // stacked rather than side by side, and the cloth round them not already
   // through itself there (a side found then would hold the crossing).
   edge_contacts_.clear();
-  // Whether either edge passes through a triangle of the other.
+  // Whether either edge passes through a triangle of the other, by the
+  // signs of volumes: (p, q) crosses (u, v, w) when p and q lie on either
+  // side of its plane and the line through them passes inside its three
+  // edges. A filter, not the report's exact test: a touching case may go
+  // either way.
   auto crossing_round = [&](int e1, int e2) {
+    auto volume = [](const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d) { return (b - a).cross(c - a).dot(d - a); };
     for (const auto& [e, f] : {std::pair{e1, e2}, std::pair{e2, e1}}) {
       const Vec3& p = x[static_cast<size_t>(edges_[static_cast<size_t>(e)][0])];
       const Vec3& q = x[static_cast<size_t>(edges_[static_cast<size_t>(e)][1])];
       for (int t : edge_triangles_[static_cast<size_t>(f)]) {
         if (t < 0) continue;
         const auto& tri = triangles[static_cast<size_t>(t)];
-        if (segment_crosses_triangle(p, q, x[static_cast<size_t>(tri[0])], x[static_cast<size_t>(tri[1])],
-                                     x[static_cast<size_t>(tri[2])]))
-          return true;
+        const Vec3& u = x[static_cast<size_t>(tri[0])];
+        const Vec3& v = x[static_cast<size_t>(tri[1])];
+        const Vec3& w = x[static_cast<size_t>(tri[2])];
+        const double vp = volume(u, v, w, p), vq = volume(u, v, w, q);
+        if (!((vp > 0.0 && vq < 0.0) || (vp < 0.0 && vq > 0.0))) continue;
+        const double s0 = volume(p, q, u, v), s1 = volume(p, q, v, w), s2 = volume(p, q, w, u);
+        if ((s0 > 0.0 && s1 > 0.0 && s2 > 0.0) || (s0 < 0.0 && s1 < 0.0 && s2 < 0.0)) return true;
       }
     }
     return false;
@@ -710,6 +720,12 @@ void SelfCollision::build(const std::vector<Vec3>& x, const std::vector<Vec3>& x
     auto& out = per_thread_edges_[static_cast<size_t>(c)];
     out.clear();
     std::vector<int> found;
+    struct Near {
+      double gap;
+      int edge;
+      Vec3 normal;
+    };
+    std::vector<Near> near;
     // ring[v] == stamp: v is within one edge of an end of the feature edge.
     std::vector<int> ring(static_cast<size_t>(nv), 0);
     for (int fi = fb_first; fi < fb_last; ++fi) {
@@ -769,6 +785,7 @@ void SelfCollision::build(const std::vector<Vec3>& x, const std::vector<Vec3>& x
           }
         }
       }
+      near.clear();
       for (int e2 : found) {
         const int c2 = edges_[static_cast<size_t>(e2)][0], d2 = edges_[static_cast<size_t>(e2)][1];
         const Vec3 &xc = x[static_cast<size_t>(c2)], &xd = x[static_cast<size_t>(d2)];
@@ -793,9 +810,20 @@ void SelfCollision::build(const std::vector<Vec3>& x, const std::vector<Vec3>& x
         if (n_len < 0.1 * d1.norm() * (xd - xc).norm()) continue;
         const double stacked = d.dot(n) / n_len;
         if (std::abs(stacked) < 0.25 * gap) continue;
-        if (crossing_round(e1, e2)) continue;
-        out.push_back({e1, e2, (stacked >= 0.0 ? 1.0 : -1.0) * n / n_len});
+        near.push_back({gap, e2, (stacked >= 0.0 ? 1.0 : -1.0) * n / n_len});
       }
+      // Only the nearest kMaxPairsPerEdge, as for a vertex (ties by edge:
+      // deterministic), and those only where the cloth is not already
+      // through itself.
+      if (near.size() > kMaxPairsPerEdge) {
+        std::nth_element(near.begin(), near.begin() + kMaxPairsPerEdge, near.end(), [](const Near& l, const Near& r) {
+          return l.gap != r.gap ? l.gap < r.gap : l.edge < r.edge;
+        });
+        near.resize(kMaxPairsPerEdge);
+        std::sort(near.begin(), near.end(), [](const Near& l, const Near& r) { return l.edge < r.edge; });
+      }
+      for (const Near& m : near)
+        if (!crossing_round(e1, m.edge)) out.push_back({e1, m.edge, m.normal});
     }
   }, 256);
   for (const auto& part : per_thread_edges_) edge_contacts_.insert(edge_contacts_.end(), part.begin(), part.end());
