@@ -51,11 +51,11 @@ class SelfCollision {
  public:
   // Finds the pairs (vertex p, triangle t not incident to p; a triangle
   // round one of p's neighbours only once p is over its face or clear of
-  // its plane) whose boxes can
-  // come within `thickness` while every vertex moves from x to x_end inside
-  // its box grown by `pad`. Positions may be given in a moving frame (x_end
-  // less the cloth's common motion): distances are the same in it, and the
-  // boxes of a cloth that moves as a whole stay small.
+  // its plane), and the pairs (feature edge, edge not within two edges of
+  // it), that can come within `thickness` while every vertex moves from x
+  // to x_end inside its box grown by `pad`. Positions may be given in a
+  // moving frame (x_end less the cloth's common motion): distances are the
+  // same in it, and the boxes of a cloth that moves as a whole stay small.
   void build(const std::vector<Eigen::Vector3d>& x, const std::vector<Eigen::Vector3d>& x_end,
              const std::vector<std::array<int, 3>>& triangles, double pad, double thickness,
              ThreadPool& pool);
