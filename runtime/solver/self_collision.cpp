@@ -283,30 +283,21 @@ void SelfCollision::build(const std::vector<Vec3>& x, const std::vector<Vec3>& x
   // the longest edge that could cross it).
   const int ne = static_cast<int>(edges_.size());
   const bool any_edge_edge = edge_edge_boundary_ || edge_edge_creases_;
-  if (edge_edge_creases_) {
-    const double crease_reach = 0.75 * std::max(size_sum / nt, 1e-9);
-    const double crease_cos = std::cos(2.0 * std::atan(0.5 * thickness / crease_reach));
-    pool.parallel_for(ne, [&](int eb_first, int eb_last) {
-      for (int e = eb_first; e < eb_last; ++e) {
-        const auto& tt = edge_triangles_[static_cast<size_t>(e)];
-        char feature = edge_edge_boundary_ ? 1 : 0;
-        if (tt[1] >= 0) {
-          const Vec3* n0 = &triangle_normals_[3 * static_cast<size_t>(tt[0])];
-          const Vec3* n1 = &triangle_normals_[3 * static_cast<size_t>(tt[1])];
-          // Two triangles of one orientation have their normals on one
-          // side; a zero normal (a triangle folded flat) makes a crease.
-          feature = 0;
-          for (int j = 0; j < 3; ++j)
-            if (!(n0[j].dot(n1[j]) >= crease_cos)) feature = 1;
-        }
-        edge_feature_[static_cast<size_t>(e)] = feature;
-      }
-    });
-  } else {
-    for (int e = 0; e < ne; ++e)
-      edge_feature_[static_cast<size_t>(e)] =
-          edge_edge_boundary_ && edge_triangles_[static_cast<size_t>(e)][1] < 0 ? 1 : 0;
-  }
+  const double crease_reach = 0.75 * std::max(size_sum / nt, 1e-9);
+  const double crease_cos = std::cos(2.0 * std::atan(0.5 * thickness / crease_reach));
+  auto is_feature = [&](int e) {
+    const auto& tt = edge_triangles_[static_cast<size_t>(e)];
+    if (tt[1] < 0) return edge_edge_boundary_;
+    if (!edge_edge_creases_) return false;
+    const Vec3* n0 = &triangle_normals_[3 * static_cast<size_t>(tt[0])];
+    const Vec3* n1 = &triangle_normals_[3 * static_cast<size_t>(tt[1])];
+    // Two triangles of one orientation have their normals on one side; a
+    // zero normal (a triangle folded flat) makes a crease.
+    for (int j = 0; j < 3; ++j)
+      if (!(n0[j].dot(n1[j]) >= crease_cos)) return true;
+    return false;
+  };
+  if (!any_edge_edge) std::fill(edge_feature_.begin(), edge_feature_.end(), 0);
   edge_box_.resize(static_cast<size_t>(ne));
   // An edge's box: its ends' boxes together.
   auto edge_box = [&](int e) {
@@ -342,6 +333,7 @@ void SelfCollision::build(const std::vector<Vec3>& x, const std::vector<Vec3>& x
       patch.feature_edges = empty;
       for (int e = patch_edge_offsets_[static_cast<size_t>(id)];
            any_edge_edge && e < patch_edge_offsets_[static_cast<size_t>(id) + 1]; ++e) {
+        edge_feature_[static_cast<size_t>(e)] = is_feature(e) ? 1 : 0;
         Box& eb = edge_box_[static_cast<size_t>(e)];
         eb = edge_box(e);
         if (runaway(eb)) {
