@@ -23,6 +23,18 @@ inline bool overlaps(const Eigen::Vector3d& alo, const Eigen::Vector3d& ahi, con
   return (alo.array() <= bhi.array()).all() && (ahi.array() >= blo.array()).all();
 }
 
+// Each list sorted and without repeats, laid end to end (CSR).
+void to_csr(std::vector<std::vector<int>>& lists, std::vector<int>* offsets, std::vector<int>* flat) {
+  offsets->assign(1, 0);
+  flat->clear();
+  for (auto& list : lists) {
+    std::sort(list.begin(), list.end());
+    list.erase(std::unique(list.begin(), list.end()), list.end());
+    flat->insert(flat->end(), list.begin(), list.end());
+    offsets->push_back(static_cast<int>(flat->size()));
+  }
+}
+
 // The unit vector of v, or zero.
 inline Eigen::Vector3d unit_or_zero(const Eigen::Vector3d& v) {
   const double n = v.norm();
@@ -144,14 +156,7 @@ void SelfCollision::build_patches(const std::vector<std::array<int, 3>>& triangl
     for (int a : at)
       for (int b : at)
         if (a != b) beside[static_cast<size_t>(a)].push_back(b);
-  adjacent_offsets_.assign(1, 0);
-  adjacent_.clear();
-  for (auto& list : beside) {
-    std::sort(list.begin(), list.end());
-    list.erase(std::unique(list.begin(), list.end()), list.end());
-    adjacent_.insert(adjacent_.end(), list.begin(), list.end());
-    adjacent_offsets_.push_back(static_cast<int>(adjacent_.size()));
-  }
+  to_csr(beside, &adjacent_offsets_, &adjacent_);
 }
 
 void SelfCollision::build(const std::vector<Vec3>& x, const std::vector<Vec3>& x_end,
@@ -172,14 +177,7 @@ void SelfCollision::build(const std::vector<Vec3>& x, const std::vector<Vec3>& x
       for (int a : tri)
         for (int b : tri)
           if (a != b) around[static_cast<size_t>(a)].push_back(b);
-    neighbour_offsets_.assign(1, 0);
-    neighbours_.clear();
-    for (auto& list : around) {
-      std::sort(list.begin(), list.end());
-      list.erase(std::unique(list.begin(), list.end()), list.end());
-      neighbours_.insert(neighbours_.end(), list.begin(), list.end());
-      neighbour_offsets_.push_back(static_cast<int>(neighbours_.size()));
-    }
+    to_csr(around, &neighbour_offsets_, &neighbours_);
     build_patches(triangles, nv);
   }
   auto neighbours = [&](int a, int b) {
@@ -463,21 +461,30 @@ void SelfCollision::build(const std::vector<Vec3>& x, const std::vector<Vec3>& x
     if (!std::binary_search(first, last, b)) return false;
     return room >= 3.14159265358979323846 || pa.axis.dot(pb.axis) > std::cos(room);
   };
+  // Adds to *seen the patches listed in the cells of `box`; false (and adds
+  // none) when the box spans more than 64 cells.
+  auto read_cells = [&](const Box& box, std::vector<int>* seen) {
+    return for_patch_cells(box, [&](std::uint32_t h) {
+      for (int k = patch_bucket_offsets_[h]; k < patch_bucket_offsets_[h + 1]; ++k)
+        seen->push_back(patch_bucket_entries_[static_cast<size_t>(k)]);
+    });
+  };
+  // The wide patches too, then each once, in order.
+  auto with_wide = [&](std::vector<int>* seen) {
+    seen->insert(seen->end(), wide.begin(), wide.end());
+    std::sort(seen->begin(), seen->end());
+    seen->erase(std::unique(seen->begin(), seen->end()), seen->end());
+  };
   // The patches whose boxes may meet `box`, in order, once each.
   auto patches_meeting = [&](const Box& box, std::vector<int>* seen) {
     seen->clear();
-    if (!for_patch_cells(box, [&](std::uint32_t h) {
-          for (int k = patch_bucket_offsets_[h]; k < patch_bucket_offsets_[h + 1]; ++k)
-            seen->push_back(patch_bucket_entries_[static_cast<size_t>(k)]);
-        })) {
+    if (!read_cells(box, seen)) {
       // A box spanning many cells reads every patch.
       seen->resize(static_cast<size_t>(np));
       for (int k = 0; k < np; ++k) (*seen)[static_cast<size_t>(k)] = k;
       return;
     }
-    seen->insert(seen->end(), wide.begin(), wide.end());
-    std::sort(seen->begin(), seen->end());
-    seen->erase(std::unique(seen->begin(), seen->end()), seen->end());
+    with_wide(seen);
   };
   std::vector<std::vector<int>>& partners_of = partners_of_;
   partners_of.resize(static_cast<size_t>(np));
@@ -528,10 +535,6 @@ void SelfCollision::build(const std::vector<Vec3>& x, const std::vector<Vec3>& x
       np,
       [&](int, int pb, int pe) {
         std::vector<int> seen;
-        auto read = [&](std::uint32_t h) {
-          for (int k = patch_bucket_offsets_[h]; k < patch_bucket_offsets_[h + 1]; ++k)
-            seen.push_back(patch_bucket_entries_[static_cast<size_t>(k)]);
-        };
         for (int id = pb; id < pe; ++id) {
           auto& list = edge_partners_of_[static_cast<size_t>(id)];
           list.clear();
@@ -539,16 +542,14 @@ void SelfCollision::build(const std::vector<Vec3>& x, const std::vector<Vec3>& x
           if (!(own.lo.x() <= own.hi.x())) continue;
           const Box grown{own.lo.array() - thickness, own.hi.array() + thickness};
           seen.clear();
-          if (!for_patch_cells(grown, read)) {
+          if (!read_cells(grown, &seen)) {
             for (int e = patch_edge_offsets_[static_cast<size_t>(id)]; e < patch_edge_offsets_[static_cast<size_t>(id) + 1]; ++e) {
               Box& eb = edge_box_[static_cast<size_t>(e)];
               if (!edge_feature_[static_cast<size_t>(e)] || !(eb.lo.x() <= eb.hi.x())) continue;
-              if (!for_patch_cells(Box{eb.lo.array() - thickness, eb.hi.array() + thickness}, read)) eb = empty;
+              if (!read_cells(Box{eb.lo.array() - thickness, eb.hi.array() + thickness}, &seen)) eb = empty;
             }
           }
-          seen.insert(seen.end(), wide.begin(), wide.end());
-          std::sort(seen.begin(), seen.end());
-          seen.erase(std::unique(seen.begin(), seen.end()), seen.end());
+          with_wide(&seen);
           for (int other : seen) {
             const Box& tb = patches_[static_cast<size_t>(other)].triangles;
             if (!overlaps(grown.lo, grown.hi, tb.lo, tb.hi) || smooth_together(id, other)) continue;
