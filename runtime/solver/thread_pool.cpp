@@ -48,16 +48,28 @@ void ThreadPool::chunk(int index, int* begin, int* end) const {
   *end = static_cast<int>(n * (index + 1) / size_);
 }
 
-void ThreadPool::run(int n, Task task, void* ctx) {
+void ThreadPool::take_items() {
+  for (int i = next_item_.fetch_add(1, std::memory_order_relaxed); i < n_;
+       i = next_item_.fetch_add(1, std::memory_order_relaxed))
+    task_(ctx_, i, i + 1);
+}
+
+void ThreadPool::run(int n, Task task, void* ctx, bool one_at_a_time) {
   task_ = task;
   ctx_ = ctx;
   n_ = n;
+  one_at_a_time_ = one_at_a_time;
+  next_item_.store(0, std::memory_order_relaxed);
   remaining_.store(size_ - 1, std::memory_order_relaxed);
   generation_.fetch_add(1, std::memory_order_acq_rel);
   generation_.notify_all();
-  int b = 0, e = 0;
-  chunk(0, &b, &e);
-  if (b < e) task(ctx, b, e);
+  if (one_at_a_time) {
+    take_items();
+  } else {
+    int b = 0, e = 0;
+    chunk(0, &b, &e);
+    if (b < e) task(ctx, b, e);
+  }
   for (int spin = 0; remaining_.load(std::memory_order_acquire) != 0; ++spin) {
     if (spin < kSpins) {
       cpu_relax();
@@ -82,9 +94,13 @@ void ThreadPool::worker(int index) {
     }
     seen = g;
     if (stop_.load(std::memory_order_acquire)) return;
-    int b = 0, e = 0;
-    chunk(index, &b, &e);
-    if (b < e) task_(ctx_, b, e);
+    if (one_at_a_time_) {
+      take_items();
+    } else {
+      int b = 0, e = 0;
+      chunk(index, &b, &e);
+      if (b < e) task_(ctx_, b, e);
+    }
     if (remaining_.fetch_sub(1, std::memory_order_acq_rel) == 1) remaining_.notify_one();
   }
 }

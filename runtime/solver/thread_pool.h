@@ -3,6 +3,7 @@
 // way for the same (n, thread count), so that callers whose chunks write
 // disjoint data get results that do not depend on scheduling.
 #pragma once
+#include <algorithm>
 #include <atomic>
 #include <cstdint>
 #include <thread>
@@ -21,11 +22,22 @@ class ThreadPool {
 
   int size() const { return size_; }
 
-  // Number of chunks parallel_chunks() will use for n items.
-  int chunks_for(int n, int grain = 8192) const { return (size_ == 1 || n < grain) ? 1 : size_; }
+  // Number of chunks parallel_chunks() will use for n items: kChunksPerThread
+  // a thread (fewer where a chunk would be under grain / kChunksPerThread
+  // items), or one for a loop shorter than `grain`.
+  static constexpr int kChunksPerThread = 8;
+  int chunks_for(int n, int grain = 8192) const {
+    if (size_ == 1 || n < grain) return 1;
+    const int finest = std::max(1, n / std::max(1, grain / kChunksPerThread));
+    return std::max(size_, std::min(kChunksPerThread * size_, finest));
+  }
 
   // Like parallel_for, but fn(chunk, begin, end) also gets the chunk index
   // (< chunks_for(n, grain)), for per-chunk outputs merged in chunk order.
+  // The chunks are handed out one at a time to whichever thread is free, so
+  // a loop whose work gathers in one part of the range (a search where the
+  // cloth is folded) still keeps every thread busy; which thread runs a
+  // chunk changes nothing, as each chunk writes only its own outputs.
   template <class Fn>
   void parallel_chunks(int n, Fn&& fn, int grain = 8192) {
     if (n <= 0) return;
@@ -34,14 +46,11 @@ class ThreadPool {
       fn(0, 0, n);
       return;
     }
-    parallel_for(
-        chunks,
-        [&](int cb, int ce) {
-          for (int c = cb; c < ce; ++c)
-            fn(c, static_cast<int>(static_cast<long long>(n) * c / chunks),
-               static_cast<int>(static_cast<long long>(n) * (c + 1) / chunks));
-        },
-        1);
+    auto one = [&](int c, int) {
+      fn(c, static_cast<int>(static_cast<long long>(n) * c / chunks),
+         static_cast<int>(static_cast<long long>(n) * (c + 1) / chunks));
+    };
+    run(chunks, [](void* ctx, int c, int e) { (*static_cast<decltype(one)*>(ctx))(c, e); }, &one, true);
   }
 
   // Calls fn(begin, end) on [0, n) in size() contiguous chunks, the calling
@@ -56,12 +65,16 @@ class ThreadPool {
       fn(0, n);
       return;
     }
-    run(n, [](void* ctx, int b, int e) { (*static_cast<Fn*>(ctx))(b, e); }, &fn);
+    run(n, [](void* ctx, int b, int e) { (*static_cast<Fn*>(ctx))(b, e); }, &fn, false);
   }
 
  private:
   using Task = void (*)(void*, int, int);
-  void run(int n, Task task, void* ctx);
+  // Runs task over [0, n): in size() contiguous chunks, or, when
+  // `one_at_a_time`, as task(i, i + 1) for each i, taken by whichever thread
+  // is free.
+  void run(int n, Task task, void* ctx, bool one_at_a_time);
+  void take_items();
   void worker(int index);
   void chunk(int index, int* begin, int* end) const;
 
@@ -71,6 +84,8 @@ class ThreadPool {
   Task task_ = nullptr;
   void* ctx_ = nullptr;
   int n_ = 0;
+  bool one_at_a_time_ = false;
+  std::atomic<int> next_item_{0};
   std::atomic<std::uint64_t> generation_{0};
   std::atomic<int> remaining_{0};
   std::atomic<bool> stop_{false};
