@@ -348,6 +348,12 @@ void SelfCollision::build(const std::vector<Vec3>& x, const std::vector<Vec3>& x
         const int t = patch_triangles_[static_cast<size_t>(k)];
         const Vec3* normals = &triangle_normals_[3 * static_cast<size_t>(t)];
         sum += normals[0] + normals[2];
+        for (int p : triangles[static_cast<size_t>(t)]) {
+          const Box& vb = vertex_box_[static_cast<size_t>(p)];
+          if (vertex_patch_[static_cast<size_t>(p)] != id || runaway(vb)) continue;
+          patch.vertices.lo = patch.vertices.lo.cwiseMin(Vec3(vb.lo.array() - thickness));
+          patch.vertices.hi = patch.vertices.hi.cwiseMax(Vec3(vb.hi.array() + thickness));
+        }
         const Box& tb = triangle_box_[static_cast<size_t>(t)];
         TriangleEntry& entry = entries_[static_cast<size_t>(k)];
         entry.triangle = t;
@@ -376,14 +382,6 @@ void SelfCollision::build(const std::vector<Vec3>& x, const std::vector<Vec3>& x
                              : 3.14159265358979323846;
     }
   }, 64);
-  for (int p = 0; p < nv; ++p) {
-    const int id = vertex_patch_[static_cast<size_t>(p)];
-    const Box& vb = vertex_box_[static_cast<size_t>(p)];
-    if (id < 0 || runaway(vb)) continue;
-    Box& box = patches_[static_cast<size_t>(id)].vertices;
-    box.lo = box.lo.cwiseMin(Vec3(vb.lo.array() - thickness));
-    box.hi = box.hi.cwiseMax(Vec3(vb.hi.array() + thickness));
-  }
 
   // Runs of kEdgesPerRun edges in edge order (along a patch's rows), each
   // with the box of its edges, so that a feature edge skips a run at once.
@@ -469,14 +467,20 @@ void SelfCollision::build(const std::vector<Vec3>& x, const std::vector<Vec3>& x
         seen->push_back(patch_bucket_entries_[static_cast<size_t>(k)]);
     });
   };
-  // The wide patches too, then each once, in order.
-  auto with_wide = [&](std::vector<int>* seen) {
+  // The wide patches too, then each once (the first time it is listed):
+  // mark[k] == stamp once patch k is kept, so no sort is needed.
+  auto with_wide = [&](std::vector<int>* seen, std::vector<int>* mark, int stamp) {
     seen->insert(seen->end(), wide.begin(), wide.end());
-    std::sort(seen->begin(), seen->end());
-    seen->erase(std::unique(seen->begin(), seen->end()), seen->end());
+    size_t kept = 0;
+    for (int k : *seen)
+      if ((*mark)[static_cast<size_t>(k)] != stamp) {
+        (*mark)[static_cast<size_t>(k)] = stamp;
+        (*seen)[kept++] = k;
+      }
+    seen->resize(kept);
   };
-  // The patches whose boxes may meet `box`, in order, once each.
-  auto patches_meeting = [&](const Box& box, std::vector<int>* seen) {
+  // The patches whose boxes may meet `box`, once each.
+  auto patches_meeting = [&](const Box& box, std::vector<int>* seen, std::vector<int>* mark, int stamp) {
     seen->clear();
     if (!read_cells(box, seen)) {
       // A box spanning many cells reads every patch.
@@ -484,7 +488,7 @@ void SelfCollision::build(const std::vector<Vec3>& x, const std::vector<Vec3>& x
       for (int k = 0; k < np; ++k) (*seen)[static_cast<size_t>(k)] = k;
       return;
     }
-    with_wide(seen);
+    with_wide(seen, mark, stamp);
   };
   std::vector<std::vector<int>>& partners_of = partners_of_;
   partners_of.resize(static_cast<size_t>(np));
@@ -493,7 +497,7 @@ void SelfCollision::build(const std::vector<Vec3>& x, const std::vector<Vec3>& x
       np,
       [&](int c, int pb, int pe) {
         int skipped = 0;
-        std::vector<int> seen;
+        std::vector<int> seen, mark(static_cast<size_t>(np), -1);
         for (int id = pb; id < pe; ++id) {
           auto& list = partners_of[static_cast<size_t>(id)];
           list.clear();
@@ -508,7 +512,7 @@ void SelfCollision::build(const std::vector<Vec3>& x, const std::vector<Vec3>& x
             }
             list.push_back(other);
           };
-          patches_meeting(vb, &seen);
+          patches_meeting(vb, &seen, &mark, id);
           for (int other : seen) consider(other);
           std::sort(list.begin(), list.end());
         }
@@ -534,7 +538,7 @@ void SelfCollision::build(const std::vector<Vec3>& x, const std::vector<Vec3>& x
   pool.parallel_chunks(
       np,
       [&](int, int pb, int pe) {
-        std::vector<int> seen;
+        std::vector<int> seen, mark(static_cast<size_t>(np), -1);
         for (int id = pb; id < pe; ++id) {
           auto& list = edge_partners_of_[static_cast<size_t>(id)];
           list.clear();
@@ -549,19 +553,23 @@ void SelfCollision::build(const std::vector<Vec3>& x, const std::vector<Vec3>& x
               if (!read_cells(Box{eb.lo.array() - thickness, eb.hi.array() + thickness}, &seen)) eb = empty;
             }
           }
-          with_wide(&seen);
+          with_wide(&seen, &mark, id);
           for (int other : seen) {
             const Box& tb = patches_[static_cast<size_t>(other)].triangles;
             if (!overlaps(grown.lo, grown.hi, tb.lo, tb.hi) || smooth_together(id, other)) continue;
             list.push_back(other);
           }
+          std::sort(list.begin(), list.end());
         }
       },
       64);
 
   // Query every vertex box (grown by the thickness) against the triangles
   // of its patch's partners.
-  const int chunks = pool.chunks_for(nv);
+  // A vertex's query costs a microsecond or so: worth sharing from a few
+  // hundred vertices on.
+  constexpr int kGrainVertexQuery = 512;
+  const int chunks = pool.chunks_for(nv, kGrainVertexQuery);
   per_thread_.resize(static_cast<size_t>(chunks));
   pool.parallel_chunks(
       nv,
@@ -667,7 +675,8 @@ void SelfCollision::build(const std::vector<Vec3>& x, const std::vector<Vec3>& x
             }
           }
         }
-      });
+      },
+      kGrainVertexQuery);
   for (int c = 0; c < chunks; ++c) contacts_.insert(contacts_.end(), per_thread_[static_cast<size_t>(c)].begin(),
                                                    per_thread_[static_cast<size_t>(c)].end());
 
@@ -721,10 +730,38 @@ void SelfCollision::build(const std::vector<Vec3>& x, const std::vector<Vec3>& x
     std::vector<Near> near;
     // ring[v] == stamp: v is within one edge of an end of the feature edge.
     std::vector<int> ring(static_cast<size_t>(nv), 0);
+    // The runs of the partners' edges whose boxes meet the box of all the
+    // feature edges of one patch (grown by the thickness), found once for
+    // that patch's feature edges, which come one after another: each as
+    // (run, first edge, end), grouped by partner as (partner, first, end).
+    struct Run {
+      int run, first, end;
+    };
+    std::vector<Run> runs;
+    std::vector<std::array<int, 3>> partner_runs;
+    int runs_patch = -1;
     for (int fi = fb_first; fi < fb_last; ++fi) {
       const auto [e1, own_patch] = feature_list_[static_cast<size_t>(fi)];
       const Box& b1 = edge_box_[static_cast<size_t>(e1)];
       if (!(b1.lo.x() <= b1.hi.x())) continue;
+      if (own_patch != runs_patch) {
+        runs_patch = own_patch;
+        runs.clear();
+        partner_runs.clear();
+        const Box& own = patches_[static_cast<size_t>(own_patch)].feature_edges;
+        const Box grown{own.lo.array() - thickness, own.hi.array() + thickness};
+        for (int other : edge_partners_of_[static_cast<size_t>(own_patch)]) {
+          const int first = static_cast<int>(runs.size());
+          const int e2_begin = patch_edge_offsets_[static_cast<size_t>(other)];
+          const int e2_end = patch_edge_offsets_[static_cast<size_t>(other) + 1];
+          for (int run = e2_begin / kEdgesPerRun; run * kEdgesPerRun < e2_end; ++run) {
+            const Box& rb = run_box_[static_cast<size_t>(run)];
+            if (overlaps(grown.lo, grown.hi, rb.lo, rb.hi))
+              runs.push_back({run, std::max(e2_begin, run * kEdgesPerRun), std::min(e2_end, (run + 1) * kEdgesPerRun)});
+          }
+          if (static_cast<int>(runs.size()) > first) partner_runs.push_back({other, first, static_cast<int>(runs.size())});
+        }
+      }
       const Box q{b1.lo.array() - thickness, b1.hi.array() + thickness};
       // Held in locals, so that the inner loop below keeps them in registers.
       const double qlx = q.lo.x(), qly = q.lo.y(), qlz = q.lo.z(), qhx = q.hi.x(), qhy = q.hi.y(), qhz = q.hi.z();
@@ -746,21 +783,26 @@ void SelfCollision::build(const std::vector<Vec3>& x, const std::vector<Vec3>& x
       }
       // In edge order: the partners are sorted, and each owns a run of edges.
       found.clear();
-      for (int other : edge_partners_of_[static_cast<size_t>(own_patch)]) {
+      for (const auto& [other, first_run, end_run] : partner_runs) {
         const Box& pbx = patches_[static_cast<size_t>(other)].triangles;
         if (!overlaps(q.lo, q.hi, pbx.lo, pbx.hi)) continue;
-        const int e2_begin = patch_edge_offsets_[static_cast<size_t>(other)];
-        const int e2_end = patch_edge_offsets_[static_cast<size_t>(other) + 1];
-        for (int run = e2_begin / kEdgesPerRun; run * kEdgesPerRun < e2_end; ++run) {
+        for (int r = first_run; r < end_run; ++r) {
+          const auto [run, run_first, run_end] = runs[static_cast<size_t>(r)];
           const Box& rb = run_boxes[run];
           if (rb.lo.x() > qhx || rb.hi.x() < qlx || rb.lo.y() > qhy || rb.hi.y() < qly || rb.lo.z() > qhz || rb.hi.z() < qlz)
             continue;
-          const int run_end = std::min(e2_end, (run + 1) * kEdgesPerRun);
-          for (int e2 = std::max(e2_begin, run * kEdgesPerRun); e2 < run_end; ++e2) {
+          // The run's edges whose boxes meet the query's, gathered without
+          // branches (the pattern of hits is unpredictable), then filtered.
+          int hit[kEdgesPerRun];
+          int hits = 0;
+          for (int e2 = run_first; e2 < run_end; ++e2) {
             const Box& b2 = boxes[e2];
-            if (b2.lo.x() > qhx || b2.hi.x() < qlx || b2.lo.y() > qhy || b2.hi.y() < qly || b2.lo.z() > qhz ||
-                b2.hi.z() < qlz)
-              continue;
+            hit[hits] = e2;
+            hits += (b2.lo.x() <= qhx) & (b2.hi.x() >= qlx) & (b2.lo.y() <= qhy) & (b2.hi.y() >= qly) &
+                    (b2.lo.z() <= qhz) & (b2.hi.z() >= qlz);
+          }
+          for (int k = 0; k < hits; ++k) {
+            const int e2 = hit[k];
             if ((edge_feature_[static_cast<size_t>(e2)] && e2 <= e1) || ring[static_cast<size_t>(edges_[static_cast<size_t>(e2)][0])] == stamp ||
                 ring[static_cast<size_t>(edges_[static_cast<size_t>(e2)][1])] == stamp)
               continue;
