@@ -152,8 +152,8 @@ const std::vector<VerbSpec>& verb_specs() {
       {ast::Verb::Pass, "pass", {"between legs", "to", "clearance", "over", "at"}, 3},
       {ast::Verb::Lift, "lift", {"to", "by", "over", "at"}, 2},
       {ast::Verb::Tuck, "tuck", {"at", "over"}, 1.5},
-      {ast::Verb::Pin, "pin", {"to", "over", "at", "clearance"}, 2},
-      {ast::Verb::Move, "move", {"to", "over", "at", "clearance"}, 2},
+      {ast::Verb::Pin, "pin", {"to", "via", "over", "at", "clearance"}, 2},
+      {ast::Verb::Move, "move", {"to", "via", "over", "at", "clearance"}, 2},
       {ast::Verb::Throw, "throw", {"over", "release after pass", "clearance", "at"}, 2.5},
       {ast::Verb::Release, "release", {"at", "over"}, 0},
       {ast::Verb::Settle, "settle", {}, 0},
@@ -2497,7 +2497,24 @@ ActionResult Compiler::action(const ast::Action& a, ActionContext ctx) {
         return res;
       }
       Vec3 to = target_lm->point + target_lm->normal * (thick * 2 + 0.005);
-      t.waypoints = paths::straight(*body_, from, to, clearance);
+      // `via PLACE`: the hands take the cloth past that place on the way,
+      // `clearance` out from the body there (`pin P_S to shoulder.right via
+      // back.upper` goes across the back, not over the chest), each leg
+      // kept out of the body.
+      if (const ast::Clause* c = clause(a, "via"); c && c->value) {
+        std::string via_name;
+        auto via = expect_landmark(*c->value, f, &via_name, Landmark::Kind::Point);
+        if (!via) {
+          res.ok = false;
+          return res;
+        }
+        const Vec3 past = via->point + via->normal * std::max(clearance, thick * 2 + 0.005);
+        t.waypoints = paths::straight(*body_, from, past, clearance);
+        const auto rest = paths::straight(*body_, past, to, clearance);
+        t.waypoints.insert(t.waypoints.end(), rest.begin(), rest.end());
+      } else {
+        t.waypoints = paths::straight(*body_, from, to, clearance);
+      }
       if (a.verb == ast::Verb::Move) {
         t.release = start + dur;
         hands_free_after = true;

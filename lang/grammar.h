@@ -176,6 +176,7 @@ DRAPE_KEYWORD(width);
 DRAPE_KEYWORD(leaving);
 DRAPE_KEYWORD(between);
 DRAPE_KEYWORD(toward);
+DRAPE_KEYWORD(via);
 // words that only appear inside a fixed phrase (not reserved)
 DRAPE_KEYWORD(free);
 DRAPE_KEYWORD(legs);
@@ -198,13 +199,13 @@ struct verb : verb_word {};
 // A clause that takes a value starts with one of these words.
 struct clause_keyword_word : sor<kw_to, kw_over, kw_at, kw_every, kw_lift, kw_step, kw_along, kw_around, kw_turns,
                                  kw_by, kw_count, kw_depth, kw_clearance, kw_direction, kw_flare, kw_width,
-                                 kw_toward> {};
+                                 kw_toward, kw_via> {};
 struct clause_word : clause_keyword_word {};
 // Reserved words cannot name a value (they may follow a dot: `dhoti.end.to` is
 // fine). The clause words that are plain nouns (`width`, `count`, `depth`,
 // `step`, `turns`, `clearance`, `direction`, `flare`) stay usable as names
 // (`param width = 30 cm`); an action's subject just may not start with one.
-struct preposition : sor<kw_to, kw_over, kw_at, kw_every, kw_along, kw_around, kw_by, kw_leaving, kw_between> {};
+struct preposition : sor<kw_to, kw_over, kw_at, kw_every, kw_along, kw_around, kw_by, kw_leaving, kw_between, kw_via> {};
 struct reserved : sor<kw_style, kw_param, kw_let, kw_use, kw_body, kw_material, kw_garment, kw_select, kw_together,
                       kw_expect, kw_then, kw_and, verb_word, preposition> {};
 // What may not start an action's subject: any clause word.

@@ -26,7 +26,7 @@ const std::vector<std::string>& clause_words() {
   static const std::vector<std::string> k = {"to",    "over",  "at",        "every",     "lift",  "step",
                                              "along", "around", "turns",    "by",        "count", "depth",
                                              "clearance", "direction", "flare", "width", "leaving", "between",
-                                             "release", "toward"};
+                                             "release", "toward", "via"};
   return k;
 }
 
@@ -37,7 +37,7 @@ const std::vector<std::string>& expect_kind_words() {
 
 bool is_reserved_word(std::string_view word) {
   static const std::vector<std::string> k = {"then",  "and",    "to", "over",    "at",
-                                             "every", "along", "around", "by", "leaving", "between"};
+                                             "every", "along", "around", "by", "leaving", "between", "via"};
   if (std::find(k.begin(), k.end(), word) != k.end()) return true;
   return std::find(statement_words().begin(), statement_words().end(), word) != statement_words().end();
 }
@@ -140,6 +140,7 @@ std::string clause_value_help(std::string_view clause, std::string_view verb) {
       {"lift", "fold C every 2 lift 10 cm"},
       {"step", "fold C every 2 lift 10 cm step 1 cm"},
       {"toward", "fold C every 2 toward shoulder.left"},
+      {"via", "pin P_S to shoulder.right via back.upper"},
       {"along", "slide C along left_arm"},
       {"around", "wrap lungi.end.left around waist turns 1"},
       {"turns", "wrap lungi.end.left around waist turns 1"},
