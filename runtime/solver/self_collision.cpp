@@ -710,7 +710,7 @@ void SelfCollision::build(const std::vector<Vec3>& x, const std::vector<Vec3>& x
     }
     return false;
   };
-  // The feature edges, in order, split evenly between the threads.
+  // The feature edges, in order, in chunks shared between the threads.
   feature_list_.clear();
   for (int id = 0; id < np; ++id)
     for (int e = patch_edge_offsets_[static_cast<size_t>(id)]; e < patch_edge_offsets_[static_cast<size_t>(id) + 1]; ++e)

@@ -1,7 +1,9 @@
 // A small persistent pool of std::threads for the solver's data-parallel
-// loops. Work is split into one contiguous chunk per thread, always the same
-// way for the same (n, thread count), so that callers whose chunks write
-// disjoint data get results that do not depend on scheduling.
+// loops. parallel_for splits a loop into one contiguous chunk per thread;
+// parallel_chunks into a few chunks a thread, taken by whichever thread is
+// free. Either way the chunks are the same for the same (n, thread count),
+// so callers whose chunks write disjoint data get results that do not
+// depend on scheduling.
 #pragma once
 #include <algorithm>
 #include <atomic>
