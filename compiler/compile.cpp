@@ -176,6 +176,7 @@ struct GarmentState {
   std::vector<Vec3> nominal;  // where the compiler expects each node now
   std::vector<std::vector<int>> neighbours;
   bool placed_explicitly = false;
+  bool acted = false;  // an action (not the `place`) has taken it in hand
   // Placed round a ring: the pattern u of the band's middle. The band runs
   // anticlockwise (seen from above) with growing u, so an end beyond it
   // winds on anticlockwise and an end before it clockwise.
@@ -1712,6 +1713,8 @@ sched::Track& Compiler::add_track(sched::Track t, const SourceFile& f, Span span
     }
     }
   }
+  if (t.verb != "place")
+    if (GarmentState* g = garment(t.garment)) g->acted = true;
   if (!is_hold(t) && !t.lay) {
     // Moved again: no longer lying where a wrap laid it.
     if (GarmentState* g = garment(t.garment); g && !g->laid.empty())
@@ -2328,6 +2331,7 @@ ActionResult Compiler::action(const ast::Action& a, ActionContext ctx) {
   }
   const double thick = g->setup.material.thickness;
   Vec3 from = centre(*subject);
+  std::optional<double> carried_dy;  // the whole garment moves up (or down) with its subject
   std::vector<Vec3> start_pos;
   for (int nd : subject->nodes) start_pos.push_back(g->nominal[static_cast<size_t>(nd)]);
 
@@ -2531,6 +2535,21 @@ ActionResult Compiler::action(const ast::Action& a, ActionContext ctx) {
           return res;
         }
         t.waypoints = {from + Vec3(0, *q, 0)};
+        // A flat start hangs from the edge it is held by: that edge lifted
+        // (or lowered) first of all carries the whole cloth with it, and
+        // what would go below the ground lies on it. The plan follows, so
+        // that what comes next (a fold gathered where the hands are) starts
+        // from where the cloth now hangs.
+        if (!g->acted) {
+          std::set<int> lifted(subject->nodes.begin(), subject->nodes.end());
+          bool holds_all = false;
+          if (auto it = first_action_holds_.find(g->name); it != first_action_holds_.end()) {
+            holds_all = true;
+            for (size_t idx : it->second)
+              for (int nd : tracks_[idx].track.nodes) holds_all = holds_all && lifted.count(nd) > 0;
+          }
+          if (holds_all) carried_dy = *q;
+        }
         // Raised as it is: a hem lifted by its whole length keeps its
         // spread (gathering it would pull it through the legs); a small
         // grip is gathered in the hand. How wide the grip is, is measured
@@ -3013,6 +3032,10 @@ ActionResult Compiler::action(const ast::Action& a, ActionContext ctx) {
     final_pos.push_back(end_c + off);
   }
   add_track(t, f, a.span);
+  if (carried_dy) {
+    const double ground = g->setup.material.thickness * 2 + 0.005;
+    for (auto& p : g->nominal) p.y() = std::max(ground, p.y() + *carried_dy);
+  }
   set_nominal(*subject, final_pos);
   res.end = start + dur;
   res.subject = subject;

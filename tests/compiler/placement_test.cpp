@@ -579,6 +579,31 @@ TEST(Placement, ASettleIsMarkedAmongTheStatementsPhases) {
   for (size_t k = 0; k < phases.size(); ++k) EXPECT_EQ(back->phases[k].settling, phases[k].settling) << k;
 }
 
+TEST(Placement, AFlatStartLoweredByTheEdgeItHangsFromCarriesTheWholeClothDown) {
+  // The toy toga hangs beside the hip from its top edge at 1.52 m. Lowered
+  // by that edge first of all, the whole cloth comes down with it, so the
+  // first step of a fold after it lifts each node of C out of the cloth
+  // where C now hangs, not back up to where the cloth started.
+  auto lift_top = [](const std::string& first) {
+    auto c = compile_text("garment toga = toga_pattern(diameter: 6 m, fraction: 2 / 5)\n"
+                          "select C = toga.line_c\n"
+                          "place C at hip.left clearance 40 cm\n" +
+                          first + "\nfold C every 2 over 2 s\nsettle 1 s\n");
+    EXPECT_TRUE(c.schedule) << c.diagnostics;
+    if (!c.schedule) return 0.0;
+    const sched::Track& lift = *tracks_of(*c.schedule, "fold").front();
+    double hi = -1e9;
+    for (const auto& o : lift.target_offsets) hi = std::max(hi, lift.waypoints.back().y() + o.y());
+    return hi;
+  };
+  EXPECT_NEAR(lift_top("lift toga.edge.top by -40 cm over 2 s"), 1.12, 0.02);
+  // Lowered further than the cloth hangs, the rest lies on the ground: C's
+  // highest node is its first, where the edge went.
+  EXPECT_NEAR(lift_top("lift toga.edge.top by -1.3 m over 2 s"), 0.22, 0.02);
+  // A corner lowered does not carry the cloth: C is lifted where it started.
+  EXPECT_NEAR(lift_top("lift toga.corner.top_left by -40 cm over 2 s\nrelease"), 1.52, 0.02);
+}
+
 TEST(Placement, ALiftGathersAHandfulButRaisesAWholeEdgeAsItLies) {
   auto c = compile_text("garment cloth = rectangle(1.2 m, 0.8 m)\n  resolution 5 cm\n"
                         "place cloth around waist\n"
