@@ -177,6 +177,13 @@ struct GarmentState {
   std::vector<std::vector<int>> neighbours;
   bool placed_explicitly = false;
   bool acted = false;  // an action (not the `place`) has taken it in hand
+  // Placed round a ring: where each node of a free end comes to lie once
+  // the dresser lets go of the ends without taking that end in hand (it
+  // hangs down from the band's end, and what reaches the ground lies on
+  // it, on forward), and which end it is (1: before the band, 2: after it;
+  // 0: not a free end).
+  std::vector<Vec3> fallen;
+  std::vector<char> free_end;
   // Placed round a ring: the pattern u of the band's middle. The band runs
   // anticlockwise (seen from above) with growing u, so an end beyond it
   // winds on anticlockwise and an end before it clockwise.
@@ -1710,6 +1717,15 @@ sched::Track& Compiler::add_track(sched::Track t, const SourceFile& f, Span span
       // rest still while the hands pull would only stretch the cloth.
       hold.release = t.start;
       hold.release_fade = 0.3;
+      // A free end this action does not take falls: the plan has it where
+      // it comes to lie, so that the action that takes it later starts
+      // from there, not from where the dresser held it out.
+      if (GarmentState* g = garment(t.garment); g && !g->acted && g->free_end.size() == g->nominal.size()) {
+        bool taken[3] = {false, false, false};
+        for (int nd : t.nodes) taken[static_cast<size_t>(g->free_end[static_cast<size_t>(nd)])] = true;
+        for (size_t i = 0; i < g->nominal.size(); ++i)
+          if (g->free_end[i] != 0 && !taken[static_cast<size_t>(g->free_end[i])]) g->nominal[i] = g->fallen[i];
+      }
     }
     }
   }
@@ -1977,6 +1993,19 @@ void Compiler::place(const ast::Action& a, const Selection& subject, const Sourc
         Vec3 d2 = (dir * 0.3 + Vec3(0, 0, 1) * 0.7).normalized();
         p = e + d2 * std::max(0.0, out);
         if (v <= 1e-9) free_end_top.push_back(static_cast<int>(i));
+        // Let go, it hangs from the band's end, the rest on the ground.
+        const double ground = g->setup.material.thickness * 2 + 0.005;
+        const double hang = std::max(0.0, std::min(std::max(0.0, out), e.y() - drop - ground));
+        Vec3 along_floor = d2;
+        along_floor.y() = 0;
+        Vec3 fell = e + along_floor.normalized() * (std::max(0.0, out) - hang);
+        fell.y() = std::max(ground, e.y() - drop - hang);
+        if (g->fallen.size() != n) {
+          g->fallen.assign(n, Vec3::Zero());
+          g->free_end.assign(n, 0);
+        }
+        g->fallen[i] = fell;
+        g->free_end[i] = before ? 1 : 2;
       } else {
         p = ellipse_at(s, grow, nullptr);
       }
@@ -2761,7 +2790,28 @@ ActionResult Compiler::action(const ast::Action& a, ActionContext ctx) {
       }
       Vec3 to = target_lm->point + target_lm->normal * (thick * 2 + 0.01);
       t.waypoints = paths::between_legs(*body_, from, crotch->point, to, clearance);
-      gather(0.3);
+      // Gathered in the hand to 30%, top of the end uppermost (as it hangs,
+      // not as it lies on the floor where it fell), and tucked in against
+      // the body at the target: no node's target inside it (below the lower
+      // back the buttocks stand out). The top of a dhoti's end, gathered so,
+      // still goes into the pelvis on the way under the crotch; gathered
+      // tighter (14 cm) the cloth next to it was stretched to a fan and the
+      // tucked-back dhoti blew up at 8 s.
+      {
+        constexpr double kGathered = 0.3;
+        double v_mid = 0;
+        for (int nd : subject->nodes) v_mid += g->pattern->node_uv(static_cast<size_t>(nd)).y();
+        v_mid /= static_cast<double>(subject->nodes.size());
+        t.target_offsets.clear();
+        const double want = thick * 2 + 0.01;
+        for (int nd : subject->nodes) {
+          Vec3 off(0, -(g->pattern->node_uv(static_cast<size_t>(nd)).y() - v_mid) * kGathered, 0);
+          Vec3 nrm;
+          const double d = body_->signed_distance(to + off, &nrm);
+          if (d < want && nrm.squaredNorm() > 0.25) off += nrm.normalized() * (want - d);
+          t.target_offsets.push_back(off);
+        }
+      }
       break;
     }
     case ast::Verb::Throw: {

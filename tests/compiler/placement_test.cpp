@@ -604,6 +604,31 @@ TEST(Placement, AFlatStartLoweredByTheEdgeItHangsFromCarriesTheWholeClothDown) {
   EXPECT_NEAR(lift_top("lift toga.corner.top_left by -40 cm over 2 s\nrelease"), 1.52, 0.02);
 }
 
+TEST(Placement, AFreeEndLetGoFallsAndIsTakenUpFromWhereItLies) {
+  // Both ends of a band round the waist stand out in front, held, until the
+  // first action. That one takes the left end between the legs; the right
+  // end, let go, falls to hang from the band's end and lie on the ground in
+  // front. The second pass picks it up from there, not from where the
+  // dresser held it out at the start (which pulled it back out a metre and
+  // more in front of the body before it went between the legs).
+  auto c = compile_text("garment dhoti = rectangle(3 m, 1 m)\n"
+                        "place dhoti around waist\n"
+                        "pass dhoti.end.left between legs to waist.back over 3 s then tuck\n"
+                        "pass dhoti.end.right between legs to waist.back over 3 s then tuck\n");
+  ASSERT_TRUE(c.schedule) << c.diagnostics;
+  const auto passes = tracks_of(*c.schedule, "pass");
+  ASSERT_EQ(passes.size(), 2u);
+  const Vec3 first = passes[0]->waypoints.front(), second = passes[1]->waypoints.front();
+  EXPECT_GT(first.y(), 0.4) << "the left end is taken as it is held out, half-way down the cloth";
+  EXPECT_LT(second.y(), 0.3) << "the right end is taken up from the ground";
+  EXPECT_LT(second.z(), first.z() - 0.1) << "it lies nearer the body than it was held out";
+  // Gathered with its top uppermost, and tucked in at the back outside the body.
+  for (const auto* p : passes) {
+    ASSERT_EQ(p->target_offsets.size(), p->nodes.size());
+    EXPECT_GT(p->target_offsets.front().y(), p->target_offsets.back().y());
+  }
+}
+
 TEST(Placement, ALiftGathersAHandfulButRaisesAWholeEdgeAsItLies) {
   auto c = compile_text("garment cloth = rectangle(1.2 m, 0.8 m)\n  resolution 5 cm\n"
                         "place cloth around waist\n"
