@@ -325,6 +325,7 @@ class Compiler {
   std::vector<sched::Phase> phases_;
   std::vector<sched::Expectation> expectations_;
   std::optional<Selection> hand_;  // what the hands hold: the subject of a verb with no subject
+  std::optional<Selection> acting_subject_;  // the subject of the action being compiled
   // The hold a `place` sets up, per garment: index into tracks_, and whether
   // it lets go once the first action has the garment in hand (a flat start)
   // or stays like a waistband (a start round a ring).
@@ -1721,8 +1722,12 @@ sched::Track& Compiler::add_track(sched::Track t, const SourceFile& f, Span span
       // it comes to lie, so that the action that takes it later starts
       // from there, not from where the dresser held it out.
       if (GarmentState* g = garment(t.garment); g && !g->acted && g->free_end.size() == g->nominal.size()) {
+        // Taken: by any node of this track, or of the action's subject (a
+        // wrap's first track may lay only rows of the band).
         bool taken[3] = {false, false, false};
         for (int nd : t.nodes) taken[static_cast<size_t>(g->free_end[static_cast<size_t>(nd)])] = true;
+        if (acting_subject_ && acting_subject_->garment == t.garment)
+          for (int nd : acting_subject_->nodes) taken[static_cast<size_t>(g->free_end[static_cast<size_t>(nd)])] = true;
         for (size_t i = 0; i < g->nominal.size(); ++i)
           if (g->free_end[i] != 0 && !taken[static_cast<size_t>(g->free_end[i])]) g->nominal[i] = g->fallen[i];
       }
@@ -2005,7 +2010,8 @@ void Compiler::place(const ast::Action& a, const Selection& subject, const Sourc
           g->free_end.assign(n, 0);
         }
         g->fallen[i] = fell;
-        g->free_end[i] = before ? 1 : 2;
+        // (A node at the band's very end, out by a rounding error, is the band's.)
+        g->free_end[i] = out > 1e-6 ? (before ? 1 : 2) : 0;
       } else {
         p = ellipse_at(s, grow, nullptr);
       }
@@ -2346,6 +2352,8 @@ ActionResult Compiler::action(const ast::Action& a, ActionContext ctx) {
     res.ok = false;
     return res;
   }
+  // The action's subject, for what its tracks let go of (add_track).
+  acting_subject_ = *subject;
   if (a.verb == ast::Verb::Place) {
     place(a, *subject, f);
     res.subject = subject;
