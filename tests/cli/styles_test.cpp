@@ -89,4 +89,30 @@ TEST(StyleProgress, TheLungiFoldsItsHemUpAboveTheKnee) {
   fs::remove_all(dir);
 }
 
+// The toga does not meet the bar above either (its cloth crosses itself
+// where the rest piles on the floor, and it is stretched at the left
+// shoulder), but what it does is held here, at a coarse 10 cm (about 2 500
+// triangles; some 100 s): it completes and passes its own `expect` lines,
+// the left shoulder, the left breast and the upper back covered and the
+// right forearm free. Dropped from 2.55 m at the start instead of let down
+// by its straight edge, it took 8 times as long at 5 cm.
+TEST(StyleProgress, TheTogaCoversTheLeftShoulderChestAndBackAndLeavesTheRightArmFree) {
+  const fs::path dir = fs::temp_directory_path() / "drape_style_progress_toga";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const fs::path report = dir / "report.json";
+  const auto run = drape::testing::drape("run toga_virilis -q --quality draft --set resolution=10cm -o " +
+                                         (dir / "toga.glb").string() + " --report " + report.string());
+  EXPECT_EQ(run.code, 0) << run.out;
+  std::ifstream in(report);
+  ASSERT_TRUE(in) << "no report: " << run.out;
+  const nlohmann::json r = nlohmann::json::parse(in);
+  EXPECT_TRUE(r.at("completed").get<bool>());
+  EXPECT_TRUE(r.at("blew_up_at_s").is_null()) << r.at("blew_up_at_s");
+  ASSERT_EQ(r.at("expectations").size(), 4u);
+  for (const auto& e : r.at("expectations"))
+    EXPECT_TRUE(e.at("passed").get<bool>()) << e.at("text").get<std::string>() << ": " << e.at("detail").get<std::string>();
+  fs::remove_all(dir);
+}
+
 }  // namespace
