@@ -20,6 +20,24 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// Runs `drape run STYLE -q --quality draft ARGS` in a fresh folder and reads
+// its report (empty if there is none); the run's exit code in *code.
+nlohmann::json run_draft(const std::string& style, const std::string& args, const std::string& folder, int* code,
+                         std::string* out) {
+  const fs::path dir = fs::temp_directory_path() / folder;
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const fs::path report = dir / "report.json";
+  const auto run = drape::testing::drape("run " + style + " -q --quality draft" + args + " -o " +
+                                         (dir / (style + ".glb")).string() + " --report " + report.string());
+  *code = run.code;
+  *out = run.out;
+  std::ifstream in(report);
+  nlohmann::json r = in ? nlohmann::json::parse(in) : nlohmann::json();
+  fs::remove_all(dir);
+  return r;
+}
+
 struct StyleRun {
   std::string style;
   std::string resolution;  // empty: the style's own
@@ -30,17 +48,12 @@ class StyleDrapes : public ::testing::TestWithParam<StyleRun> {};
 TEST_P(StyleDrapes, OnTheDefaultBodyWithItsExpectationsAndNoCrossingPenetrationOrOverstretch) {
   const std::string style = GetParam().style;
   const std::string resolution = GetParam().resolution;
-  const fs::path dir = fs::temp_directory_path() / ("drape_style_test_" + style + "_" + resolution);
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  const fs::path report = dir / "report.json";
   const std::string set = resolution.empty() ? "" : " --set resolution=" + resolution;
-  const auto run = drape::testing::drape("run " + style + " -q --quality draft" + set + " -o " +
-                                         (dir / (style + ".glb")).string() + " --report " + report.string());
-  EXPECT_EQ(run.code, 0) << run.out;
-  std::ifstream in(report);
-  ASSERT_TRUE(in) << "no report: " << run.out;
-  const nlohmann::json r = nlohmann::json::parse(in);
+  int code = 0;
+  std::string out;
+  const nlohmann::json r = run_draft(style, set, "drape_style_test_" + style + "_" + resolution, &code, &out);
+  EXPECT_EQ(code, 0) << out;
+  ASSERT_FALSE(r.is_null()) << "no report: " << out;
   EXPECT_TRUE(r.at("completed").get<bool>());
   EXPECT_EQ(r.at("style").get<std::string>(), style);
   ASSERT_FALSE(r.at("expectations").empty()) << "a style states what a correct result looks like";
@@ -52,7 +65,6 @@ TEST_P(StyleDrapes, OnTheDefaultBodyWithItsExpectationsAndNoCrossingPenetrationO
   EXPECT_TRUE(r.at("problems").empty()) << r.at("problems").dump(2);
   // It settled.
   EXPECT_LT(r.at("kinetic_energy_end").get<double>(), 0.01);
-  fs::remove_all(dir);
 }
 
 // wrap_around at its own 2 cm takes about 10 s here: the strain at the end
@@ -71,22 +83,16 @@ INSTANTIATE_TEST_SUITE_P(Stdlib, StyleDrapes,
 // body. Before the hem was folded over the cloth at the waist turn by turn
 // it stopped at the shin (lowest cloth 0.20 m, the knee at 0.48 m).
 TEST(StyleProgress, TheLungiFoldsItsHemUpAboveTheKnee) {
-  const fs::path dir = fs::temp_directory_path() / "drape_style_progress_lungi";
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  const fs::path report = dir / "report.json";
-  const auto run = drape::testing::drape("run lungi -q --quality draft --set resolution=5cm -o " +
-                                         (dir / "lungi.glb").string() + " --report " + report.string());
-  EXPECT_EQ(run.code, 0) << run.out;
-  std::ifstream in(report);
-  ASSERT_TRUE(in) << "no report: " << run.out;
-  const nlohmann::json r = nlohmann::json::parse(in);
+  int code = 0;
+  std::string out;
+  const nlohmann::json r = run_draft("lungi", " --set resolution=5cm", "drape_style_progress_lungi", &code, &out);
+  EXPECT_EQ(code, 0) << out;
+  ASSERT_FALSE(r.is_null()) << "no report: " << out;
   EXPECT_TRUE(r.at("completed").get<bool>());
   ASSERT_EQ(r.at("expectations").size(), 2u);
   for (const auto& e : r.at("expectations"))
     EXPECT_TRUE(e.at("passed").get<bool>()) << e.at("text").get<std::string>() << ": " << e.at("detail").get<std::string>();
   EXPECT_EQ(r.at("penetration").at("count").get<int>(), 0);
-  fs::remove_all(dir);
 }
 
 // The toga does not meet the bar above either (its cloth crosses itself
@@ -97,22 +103,16 @@ TEST(StyleProgress, TheLungiFoldsItsHemUpAboveTheKnee) {
 // right forearm free. Dropped from 2.55 m at the start instead of let down
 // by its straight edge, it took 8 times as long at 5 cm.
 TEST(StyleProgress, TheTogaCoversTheLeftShoulderChestAndBackAndLeavesTheRightArmFree) {
-  const fs::path dir = fs::temp_directory_path() / "drape_style_progress_toga";
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  const fs::path report = dir / "report.json";
-  const auto run = drape::testing::drape("run toga_virilis -q --quality draft --set resolution=10cm -o " +
-                                         (dir / "toga.glb").string() + " --report " + report.string());
-  EXPECT_EQ(run.code, 0) << run.out;
-  std::ifstream in(report);
-  ASSERT_TRUE(in) << "no report: " << run.out;
-  const nlohmann::json r = nlohmann::json::parse(in);
+  int code = 0;
+  std::string out;
+  const nlohmann::json r = run_draft("toga_virilis", " --set resolution=10cm", "drape_style_progress_toga", &code, &out);
+  EXPECT_EQ(code, 0) << out;
+  ASSERT_FALSE(r.is_null()) << "no report: " << out;
   EXPECT_TRUE(r.at("completed").get<bool>());
   EXPECT_TRUE(r.at("blew_up_at_s").is_null()) << r.at("blew_up_at_s");
   ASSERT_EQ(r.at("expectations").size(), 4u);
   for (const auto& e : r.at("expectations"))
     EXPECT_TRUE(e.at("passed").get<bool>()) << e.at("text").get<std::string>() << ": " << e.at("detail").get<std::string>();
-  fs::remove_all(dir);
 }
 
 }  // namespace
