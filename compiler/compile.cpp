@@ -2331,8 +2331,26 @@ ActionResult Compiler::action(const ast::Action& a, ActionContext ctx) {
       ++released;
     }
     if (released == 0) {
-      diags_.error(&f, a.span, "D0505", what ? "these nodes are not held at this point" : "nothing is held at this point")
-          .help("`release` lets go of nodes that a `pin`, `slide`, `wrap` or `lift` still holds");
+      // The action that last held these nodes, if one did: it let go
+      // already (a `move` or a `throw` ... `release after pass` lets go
+      // when it ends), and saying so is what a newcomer needs.
+      const PendingTrack* let_go = nullptr;
+      if (what)
+        for (const auto& pt : tracks_) {
+          if (pt.track.garment != what->garment || pt.track.kind == sched::TrackKind::Tuck || pt.track.verb == "place")
+            continue;
+          if (!std::any_of(pt.track.nodes.begin(), pt.track.nodes.end(), [&](int n) { return set.count(n) > 0; })) continue;
+          if (!let_go || pt.track.release >= let_go->track.release) let_go = &pt;
+        }
+      auto& d = diags_.error(&f, a.span, "D0505", what ? "these nodes are not held at this point" : "nothing is held at this point");
+      if (let_go) {
+        d.note_at(let_go->file, let_go->span,
+                  fmt::format("`{}` let go of them at {:.2f} s, when it ended: there is nothing left to release",
+                              let_go->track.verb, let_go->track.release));
+        d.help("leave out this `release`, or keep them held by the action before (a `pin` holds until released)");
+      } else {
+        d.help("`release` lets go of nodes that a `pin`, `slide`, `wrap` or `lift` still holds");
+      }
       res.ok = false;
       return res;
     }
