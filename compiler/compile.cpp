@@ -2332,8 +2332,8 @@ ActionResult Compiler::action(const ast::Action& a, ActionContext ctx) {
     }
     if (released == 0) {
       // The action that last held these nodes, if one did: it let go
-      // already (a `move` or a `throw` ... `release after pass` lets go
-      // when it ends), and saying so is what a newcomer needs.
+      // already (a `move` lets go when it ends, a `throw` ... `release
+      // after pass` on the way), and saying so is what a newcomer needs.
       const PendingTrack* let_go = nullptr;
       if (what)
         for (const auto& pt : tracks_) {
@@ -2345,7 +2345,7 @@ ActionResult Compiler::action(const ast::Action& a, ActionContext ctx) {
       auto& d = diags_.error(&f, a.span, "D0505", what ? "these nodes are not held at this point" : "nothing is held at this point");
       if (let_go) {
         d.note_at(let_go->file, let_go->span,
-                  fmt::format("`{}` let go of them at {:.2f} s, when it ended: there is nothing left to release",
+                  fmt::format("`{}` already let go of them at {:.2f} s: there is nothing left to release",
                               let_go->track.verb, let_go->track.release));
         d.help("leave out this `release`, or keep them held by the action before (a `pin` holds until released)");
       } else {
