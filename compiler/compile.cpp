@@ -134,6 +134,10 @@ constexpr double kWrapSecondsPerTurn = 2.5;
 // round (round the body, not down it) gets a warning (D0509).
 constexpr double kTuckAtReach = 0.15;
 
+// How far out from the body a `pass` lays the top of the end at its place
+// (two thicknesses and a centimetre: clear of the cloth already there).
+constexpr double kPassLaidOut(double thickness) { return thickness * 2 + 0.01; }
+
 // Which clauses each verb takes, and which it needs.
 struct VerbSpec {
   ast::Verb verb;
@@ -231,6 +235,7 @@ struct ActionContext {
   std::optional<Selection> chain_subject;     // from a `then` chain
   std::optional<Landmark> chain_landmark;     // the previous action's landmark, for `then tuck`
   std::string chain_landmark_name;
+  std::optional<ast::Verb> chain_verb;        // the previous action's verb, in a `then` chain
 };
 
 struct ActionResult {
@@ -2695,6 +2700,17 @@ ActionResult Compiler::action(const ast::Action& a, ActionContext ctx) {
       }
       // Just under the outer layer: at the body surface, a little more than a layer out.
       Vec3 to = target_lm->point + target_lm->normal * (thick * 1.5);
+      if (ctx.chain_verb == ast::Verb::Pass && ctx.chain_landmark && hand_ && hand_->nodes == subject->nodes &&
+          (ctx.chain_landmark->point - target_lm->point).norm() < 1e-9) {
+        // An end drawn through between the legs hangs from its top, which
+        // the pass laid against the body at the place: tucked there, the top is pushed in
+        // under the waistband there, and the bunch stays as it hangs (lifted
+        // whole to the place, it took 15 cm more cloth than the pass had
+        // brought round, and the hands waited for it).
+        t.waypoints = {from + (to - (target_lm->point + target_lm->normal * kPassLaidOut(thick)))};
+        hands_free_after = true;
+        break;
+      }
       t.waypoints = paths::straight(*body_, from, target_lm->point + target_lm->normal * 0.04, clearance);
       t.waypoints.push_back(to);
       gather(0.25);
@@ -2814,29 +2830,29 @@ ActionResult Compiler::action(const ast::Action& a, ActionContext ctx) {
         res.ok = false;
         return res;
       }
-      Vec3 to = target_lm->point + target_lm->normal * (thick * 2 + 0.01);
+      Vec3 to = target_lm->point + target_lm->normal * kPassLaidOut(thick);
       t.waypoints = paths::between_legs(*body_, from, crotch->point, to, clearance);
-      // Gathered in the hand to 30%, top of the end uppermost (as it hangs,
-      // not as it lies on the floor where it fell), and tucked in against
-      // the body at the target: no node's target inside it (below the lower
-      // back the buttocks stand out). The top of a dhoti's end, gathered so,
-      // still goes into the pelvis on the way under the crotch; gathered
-      // tighter (14 cm) the cloth next to it was stretched to a fan and the
-      // tucked-back dhoti blew up at 8 s.
+      // The hand draws the end through in a bunch, its top first (the top
+      // as it hangs, not as it lies on the floor where it fell) and the rest
+      // after it along the path, 30% as long as the end: under the crotch
+      // the bunch lies along the way between the legs, and at the target it
+      // hangs below the top, laid against the body. The hand has gathered
+      // the end by the time it reaches the front of the crotch.
+      // (Gathered into a bunch that stood upright the whole way, top 15 cm
+      // above the path, the top of a dhoti's end went into the pelvis under
+      // the crotch: the cloth beside it stretched until the hands waited,
+      // and the tucked-back dhoti's end never came up behind. Gathered
+      // tighter, 14 cm, the cloth next to it was stretched to a fan and that
+      // dhoti blew up at 8 s.)
       {
         constexpr double kGathered = 0.3;
-        double v_mid = 0;
-        for (int nd : subject->nodes) v_mid += g->pattern->node_uv(static_cast<size_t>(nd)).y();
-        v_mid /= static_cast<double>(subject->nodes.size());
+        double v_top = std::numeric_limits<double>::max();
+        for (int nd : subject->nodes) v_top = std::min(v_top, g->pattern->node_uv(static_cast<size_t>(nd)).y());
         t.target_offsets.clear();
-        const double want = thick * 2 + 0.01;
-        for (int nd : subject->nodes) {
-          Vec3 off(0, -(g->pattern->node_uv(static_cast<size_t>(nd)).y() - v_mid) * kGathered, 0);
-          Vec3 nrm;
-          const double d = body_->signed_distance(to + off, &nrm);
-          if (d < want && nrm.squaredNorm() > 0.25) off += nrm.normalized() * (want - d);
-          t.target_offsets.push_back(off);
-        }
+        t.trail.clear();
+        for (int nd : subject->nodes)
+          t.trail.push_back((g->pattern->node_uv(static_cast<size_t>(nd)).y() - v_top) * kGathered);
+        t.gather_length = std::max(0.1, (from - crotch->point).norm() - 0.2);
       }
       break;
     }
@@ -3103,9 +3119,14 @@ ActionResult Compiler::action(const ast::Action& a, ActionContext ctx) {
   // Where the nodes end up (for planning what follows).
   Vec3 end_c = t.waypoints.back();
   std::vector<Vec3> final_pos;
-  for (size_t i = 0; i < start_pos.size(); ++i) {
-    Vec3 off = t.target_offsets.empty() ? Vec3(start_pos[i] - from) : t.target_offsets[i];
-    final_pos.push_back(end_c + off);
+  if (!t.trail.empty()) {
+    const sched::TrackPath path(t, from);
+    for (size_t i = 0; i < start_pos.size(); ++i) final_pos.push_back(sched::trail_point(t, path, i, start_pos[i] - from, 1.0));
+  } else {
+    for (size_t i = 0; i < start_pos.size(); ++i) {
+      Vec3 off = t.target_offsets.empty() ? Vec3(start_pos[i] - from) : t.target_offsets[i];
+      final_pos.push_back(end_c + off);
+    }
   }
   add_track(t, f, a.span);
   if (carried_dy) {
@@ -3143,6 +3164,7 @@ void Compiler::statement_action(const ast::Statement& st, const SourceFile& f) {
     ctx.chain_subject = r.subject;
     ctx.chain_landmark = r.landmark;
     ctx.chain_landmark_name = r.landmark_name;
+    ctx.chain_verb = cur->verb;
     cur = cur->then.get();
   }
 }
@@ -3164,6 +3186,7 @@ void Compiler::together(const ast::Together& t, const SourceFile& f) {
       ctx.chain_subject = r.subject;
       ctx.chain_landmark = r.landmark;
       ctx.chain_landmark_name = r.landmark_name;
+      ctx.chain_verb = cur->verb;
       cur = cur->then.get();
     }
   }

@@ -19,27 +19,29 @@ double track_progress(const Track& track, double t) {
   return x * x * x * (x * (x * 6 - 15) + 10);
 }
 
-Vec3 track_centre_at(const Track& track, const Vec3& start_centre, double t) {
-  std::vector<Vec3> pts;
-  pts.reserve(track.waypoints.size() + 1);
-  if (track.from_current || track.waypoints.empty()) pts.push_back(start_centre);
+TrackPath::TrackPath(const Track& track, const Vec3& start_centre) {
+  pts_.reserve(track.waypoints.size() + 1);
+  if (track.from_current || track.waypoints.empty()) pts_.push_back(start_centre);
   for (const auto& w : track.waypoints) {
-    if (pts.empty() || (w - pts.back()).norm() > 1e-9) pts.push_back(w);
+    if (pts_.empty() || (w - pts_.back()).norm() > 1e-9) pts_.push_back(w);
   }
-  if (pts.size() == 1) return pts[0];
-  // Arc length along the polyline, eased in time; Catmull-Rom within each
-  // segment so the path has no corners.
-  std::vector<double> cum(pts.size(), 0.0);
-  for (size_t i = 1; i < pts.size(); ++i) cum[i] = cum[i - 1] + (pts[i] - pts[i - 1]).norm();
-  double s = track_progress(track, t) * cum.back();
+  cum_.assign(pts_.size(), 0.0);
+  for (size_t i = 1; i < pts_.size(); ++i) cum_[i] = cum_[i - 1] + (pts_[i] - pts_[i - 1]).norm();
+}
+
+Vec3 TrackPath::at(double along) const {
+  if (pts_.size() == 1) return pts_[0];
+  // Arc length along the polyline; Catmull-Rom within each segment so the
+  // path has no corners.
+  const double s = std::clamp(along, 0.0, cum_.back());
   size_t i = 1;
-  while (i + 1 < pts.size() && cum[i] < s) ++i;
-  double seg = cum[i] - cum[i - 1];
-  double u = seg > 0 ? (s - cum[i - 1]) / seg : 1.0;
-  const Vec3& p1 = pts[i - 1];
-  const Vec3& p2 = pts[i];
-  Vec3 p0 = i >= 2 ? pts[i - 2] : p1 - (p2 - p1);
-  Vec3 p3 = i + 1 < pts.size() ? pts[i + 1] : p2 + (p2 - p1);
+  while (i + 1 < pts_.size() && cum_[i] < s) ++i;
+  double seg = cum_[i] - cum_[i - 1];
+  double u = seg > 0 ? (s - cum_[i - 1]) / seg : 1.0;
+  const Vec3& p1 = pts_[i - 1];
+  const Vec3& p2 = pts_[i];
+  Vec3 p0 = i >= 2 ? pts_[i - 2] : p1 - (p2 - p1);
+  Vec3 p3 = i + 1 < pts_.size() ? pts_[i + 1] : p2 + (p2 - p1);
   // Tangents scaled to the segment length keep the curve from overshooting.
   Vec3 m1 = (p2 - p0) * 0.5;
   Vec3 m2 = (p3 - p1) * 0.5;
@@ -48,6 +50,21 @@ Vec3 track_centre_at(const Track& track, const Vec3& start_centre, double t) {
   if (l2 > 0) m2 *= std::min(1.0, 2 * seg / (l2 + seg));
   double u2 = u * u, u3 = u2 * u;
   return (2 * u3 - 3 * u2 + 1) * p1 + (u3 - 2 * u2 + u) * m1 + (-2 * u3 + 3 * u2) * p2 + (u3 - u2) * m2;
+}
+
+Vec3 track_centre_at(const Track& track, const Vec3& start_centre, double t) {
+  const TrackPath path(track, start_centre);
+  return path.at(track_progress(track, t) * path.length());
+}
+
+Vec3 trail_point(const Track& track, const TrackPath& path, size_t node, const Vec3& spread, double s) {
+  const double lead = s * path.length();
+  // The spread is drawn in smoothly while the lead goes its first
+  // `gather_length`; a node further behind than the lead has gone waits
+  // where the path begins.
+  const double x = track.gather_length > 0 ? std::min(1.0, lead / track.gather_length) : 1.0;
+  const double keep = 1 - x * x * (3 - 2 * x);
+  return path.at(lead - track.trail[node]) + keep * spread;
 }
 
 LayPath::LayPath(const Lay& lay) : lay_(lay) {

@@ -115,6 +115,15 @@ struct Track {
   // Optional per-node final offsets (same length as `nodes`) that replace the
   // captured ones: used by fold and pleat, whose nodes change shape.
   std::vector<Vec3> target_offsets;
+  // A bunch drawn along its path, as a hand pulls an end through between the
+  // legs: per node (same order as `nodes`), how far behind the path's
+  // leading point it follows the path (m), so that the first to go leads
+  // and the rest come after it in a line, through a gap no wider than the
+  // bunch. The spread the nodes had at `start` is drawn in over the first
+  // `gather_length` metres of the lead's way. Empty: the nodes keep to the
+  // centre with their offsets.
+  std::vector<double> trail;
+  double gather_length = 0;
   // Without target offsets: the held cloth turns about its centre by this
   // rotation (axis × angle in radians) as the drive goes, as a hand does
   // that throws an end over a shoulder. Zero: no turn.
@@ -161,6 +170,21 @@ struct Schedule {
 // track's start (`start_centre`). Shared by the compiler (to plan) and the
 // runtime (to play), so both agree on the curve and its easing.
 Vec3 track_centre_at(const Track& track, const Vec3& start_centre, double t);
+// The same curve, by distance along it: `start_centre` in front of the
+// waypoints when the track starts from where its nodes are.
+class TrackPath {
+ public:
+  TrackPath(const Track& track, const Vec3& start_centre);
+  double length() const { return cum_.back(); }
+  Vec3 at(double along) const;  // clamped to [0, length()]
+ private:
+  std::vector<Vec3> pts_;
+  std::vector<double> cum_;
+};
+// Where a node of a trailing track (`Track::trail` not empty) is at
+// progress s of its track: `spread` is its offset from the centre at the
+// start.
+Vec3 trail_point(const Track& track, const TrackPath& path, size_t node, const Vec3& spread, double s);
 // The eased progress in [0, 1] of a track at time t (0 before start, 1 after end).
 double track_progress(const Track& track, double t);
 

@@ -106,6 +106,12 @@ std::string to_text(const Schedule& s) {
       }
       out += "\n";
     }
+    if (!t.trail.empty()) {
+      double behind = 0;
+      for (double d : t.trail) behind = std::max(behind, d);
+      out += fmt::format("  trail {} nodes up to {} m behind the lead, gathered over {} m\n", t.trail.size(), num(behind),
+                         num(t.gather_length));
+    }
     out += fmt::format("  from {} \"{}\"\n", source(t.source), t.source.text);
   }
   for (const auto& e : s.expectations) {
@@ -190,6 +196,10 @@ nlohmann::json to_json(const Schedule& s) {
     tj["keep_shape"] = t.keep_shape;
     for (const auto& w : t.waypoints) tj["waypoints"].push_back(vec_json(w));
     for (const auto& w : t.target_offsets) tj["target_offsets"].push_back(vec_json(w));
+    if (!t.trail.empty()) {
+      tj["trail"] = t.trail;
+      tj["gather_length"] = t.gather_length;
+    }
     if (t.turn.norm() > 0) tj["turn"] = vec_json(t.turn);
     if (t.lay) {
       const Lay& l = *t.lay;
@@ -287,6 +297,13 @@ std::optional<Schedule> from_json(const nlohmann::json& j, std::string* error) {
         for (const auto& w : tj.at("waypoints")) t.waypoints.push_back(json_vec(w));
       if (tj.contains("target_offsets"))
         for (const auto& w : tj.at("target_offsets")) t.target_offsets.push_back(json_vec(w));
+      if (tj.contains("trail")) {
+        t.trail = tj.at("trail").get<std::vector<double>>();
+        t.gather_length = tj.value("gather_length", 0.0);
+        if (t.trail.size() != t.nodes.size())
+          throw std::runtime_error(
+              fmt::format("track {}: its trail has {} distances for {} nodes", t.id, t.trail.size(), t.nodes.size()));
+      }
       if (tj.contains("turn")) t.turn = json_vec(tj.at("turn"));
       if (tj.contains("lay")) {
         const auto& lj = tj.at("lay");

@@ -34,28 +34,40 @@ bool ray_hits(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double max_t, 
 int min_layers_around(const sched::Expectation& e, const std::vector<Eigen::Vector3d>& positions,
                       const std::vector<std::array<int, 3>>& triangles, double step_deg) {
   const Eigen::Vector3d c = e.target.ring_center;
-  // Triangles that straddle the ring's height.
-  std::vector<const std::array<int, 3>*> near;
+  // The waistband: heights from the ring's down to kWrapsBand under it.
+  // (Counted at the ring's height alone, a band placed with its top edge
+  // there was counted as bare wherever that edge had sagged a millimetre.)
+  std::vector<double> heights;
+  for (int k = 0; k < kWrapsHeights; ++k) heights.push_back(c.y() - kWrapsBand * k / (kWrapsHeights - 1));
+  // Triangles that straddle each height.
+  std::vector<std::vector<const std::array<int, 3>*>> near(heights.size());
   for (const auto& t : triangles) {
     double lo = std::numeric_limits<double>::max(), hi = -lo;
     for (int i : t) {
       lo = std::min(lo, positions[static_cast<size_t>(i)].y());
       hi = std::max(hi, positions[static_cast<size_t>(i)].y());
     }
-    if (lo <= c.y() && hi >= c.y()) near.push_back(&t);
+    for (size_t h = 0; h < heights.size(); ++h)
+      if (lo <= heights[h] && hi >= heights[h]) near[h].push_back(&t);
   }
   int fewest = std::numeric_limits<int>::max();
   for (double deg = 0; deg < 360 - 1e-9; deg += step_deg) {
     double a = deg * std::numbers::pi / 180;
     Eigen::Vector3d d(std::sin(a), 0, std::cos(a));
-    // Count crossings beyond the ring (the cloth lies outside the body).
-    int hits = 0;
-    for (const auto* t : near) {
-      if (ray_hits(c, d, 2.0, positions[static_cast<size_t>((*t)[0])], positions[static_cast<size_t>((*t)[1])],
-                   positions[static_cast<size_t>((*t)[2])]))
-        ++hits;
+    // Count crossings beyond the ring (the cloth lies outside the body), at
+    // the height in the band where this bearing has most.
+    int most = 0;
+    for (size_t h = 0; h < heights.size(); ++h) {
+      const Eigen::Vector3d o(c.x(), heights[h], c.z());
+      int hits = 0;
+      for (const auto* t : near[h]) {
+        if (ray_hits(o, d, 2.0, positions[static_cast<size_t>((*t)[0])], positions[static_cast<size_t>((*t)[1])],
+                     positions[static_cast<size_t>((*t)[2])]))
+          ++hits;
+      }
+      most = std::max(most, hits);
     }
-    fewest = std::min(fewest, hits);
+    fewest = std::min(fewest, most);
   }
   return fewest == std::numeric_limits<int>::max() ? 0 : fewest;
 }

@@ -27,8 +27,12 @@ inline constexpr double kCoverReach = 0.25;
 ExpectationResult evaluate_expectation(const sched::Expectation& e, const std::vector<Eigen::Vector3d>& positions,
                                        const std::vector<std::array<int, 3>>& triangles, const Collider& body);
 
-// The fewest layers of cloth a ray from the ring's centre crosses, over
-// directions every `step_deg` in the ring's plane.
+// The fewest layers of cloth round a ring: a ray out from the ring's centre
+// every `step_deg` in its plane counts the cloth it crosses, at heights from
+// the ring's down to `kWrapsBand` under it (the waistband), and each bearing
+// counts the most it found at any of those heights.
+constexpr double kWrapsBand = 0.04;
+constexpr int kWrapsHeights = 5;
 int min_layers_around(const sched::Expectation& e, const std::vector<Eigen::Vector3d>& positions,
                       const std::vector<std::array<int, 3>>& triangles, double step_deg = 10);
 

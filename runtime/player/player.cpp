@@ -129,7 +129,13 @@ void targets_at(const LiveTrack& lt, double t, std::vector<Eigen::Vector3d>* out
       (*out)[i] = lt.lay->at(laid, tr.lay->distance[i], tr.lay->drop[i], keep * lt.lay_swing) + keep * lt.lay_from[i];
     return;
   }
-  Eigen::Vector3d c = sched::track_centre_at(lt.joined ? *lt.joined : tr, lt.start_centre, t);
+  const sched::Track& path_of = lt.joined ? *lt.joined : tr;
+  if (!tr.trail.empty()) {
+    const sched::TrackPath path(path_of, lt.start_centre);
+    for (size_t i = 0; i < tr.nodes.size(); ++i) (*out)[i] = sched::trail_point(tr, path, i, lt.captured[i], s);
+    return;
+  }
+  Eigen::Vector3d c = sched::track_centre_at(path_of, lt.start_centre, t);
   const double angle = tr.turn.norm();
   const Eigen::Matrix3d turn =
       angle > 0 ? Eigen::AngleAxisd(s * angle, tr.turn / angle).toRotationMatrix() : Eigen::Matrix3d::Identity();

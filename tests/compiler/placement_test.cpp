@@ -622,11 +622,46 @@ TEST(Placement, AFreeEndLetGoFallsAndIsTakenUpFromWhereItLies) {
   EXPECT_GT(first.y(), 0.4) << "the left end is taken as it is held out, half-way down the cloth";
   EXPECT_LT(second.y(), 0.3) << "the right end is taken up from the ground";
   EXPECT_LT(second.z(), first.z() - 0.1) << "it lies nearer the body than it was held out";
-  // Gathered with its top uppermost, and tucked in at the back outside the body.
+  // Drawn through top first: the top (the lowest v, first in the track) leads.
   for (const auto* p : passes) {
-    ASSERT_EQ(p->target_offsets.size(), p->nodes.size());
-    EXPECT_GT(p->target_offsets.front().y(), p->target_offsets.back().y());
+    ASSERT_EQ(p->trail.size(), p->nodes.size());
+    EXPECT_EQ(p->trail.front(), 0.0);
+    EXPECT_GT(p->trail.back(), 0.2);
   }
+}
+
+TEST(Placement, APassDrawsTheEndThroughBetweenTheLegsClearOfTheBodyAndHangsItFromItsTop) {
+  // The whole end, not only its centre, stays out of the body all the way:
+  // a bunch that stood upright under the crotch put its top in the pelvis.
+  auto c = compile_text("garment dhoti = rectangle(3 m, 1 m)\n"
+                        "place dhoti around waist\n"
+                        "pass dhoti.end.left between legs to waist.back over 3 s\n");
+  ASSERT_TRUE(c.schedule) << c.diagnostics;
+  const auto* pass = first_track(*c.schedule, "pass");
+  ASSERT_NE(pass, nullptr);
+  ASSERT_EQ(pass->trail.size(), pass->nodes.size());
+  const auto& start = c.schedule->garments.front().initial_positions;
+  Vec3 centre = Vec3::Zero();
+  for (int n : pass->nodes) centre += start[static_cast<size_t>(n)];
+  centre /= static_cast<double>(pass->nodes.size());
+  const sched::TrackPath path(*pass, centre);
+  testing::ToyBody toy;
+  const BodyInfo* body = &toy;
+  double lowest_under = 1e9;
+  for (int k = 0; k <= 100; ++k) {
+    const double s = k / 100.0;
+    for (size_t i = 0; i < pass->nodes.size(); ++i) {
+      const Vec3 p = sched::trail_point(*pass, path, i, start[static_cast<size_t>(pass->nodes[i])] - centre, s);
+      EXPECT_GT(body->signed_distance(p, nullptr), 0.0) << "node " << i << " at progress " << s;
+      if (std::abs(p.z()) < 0.02) lowest_under = std::min(lowest_under, p.y());
+    }
+  }
+  EXPECT_LT(lowest_under, 0.86) << "it went under the crotch";
+  // At the end the top is at the back of the waist, and the rest hangs under it.
+  const Vec3 top = sched::trail_point(*pass, path, 0, Vec3::Zero(), 1.0);
+  EXPECT_LT(top.z(), -0.05);
+  for (size_t i = 1; i < pass->nodes.size(); ++i)
+    EXPECT_LT(sched::trail_point(*pass, path, i, Vec3::Zero(), 1.0).y(), top.y() + 1e-9) << i;
 }
 
 TEST(Placement, ALiftGathersAHandfulButRaisesAWholeEdgeAsItLies) {

@@ -434,6 +434,46 @@ TEST(Expectations, WrapsCountsLayersRoundTheRing) {
   EXPECT_FALSE(evaluate_expectation(e, pos, tris, far_away).passed);
 }
 
+// A band round a vertical axis, its top edge `top` m above the ring's
+// height (negative: below), going round from the back by `sweep` radians
+// (2π: all round; less leaves an opening at the front).
+static void band_round(double top, double sweep, std::vector<Eigen::Vector3d>* pos, std::vector<std::array<int, 3>>* tris) {
+  pos->clear();
+  tris->clear();
+  const int n = 120;
+  for (int i = 0; i <= n; ++i) {
+    const double a = M_PI - sweep / 2 + sweep * i / n;  // from the back (+π is -z) round
+    pos->emplace_back(0.2 * std::sin(a), 1.0 + top, -0.2 * std::cos(a + M_PI));
+    pos->emplace_back(0.2 * std::sin(a), 1.0 + top - 0.5, -0.2 * std::cos(a + M_PI));
+  }
+  for (int i = 0; i < n; ++i) {
+    tris->push_back({2 * i, 2 * i + 2, 2 * i + 1});
+    tris->push_back({2 * i + 1, 2 * i + 2, 2 * i + 3});
+  }
+}
+
+TEST(Expectations, WrapsCountsTheWaistbandJustUnderTheRing) {
+  sched::Expectation e;
+  e.kind = sched::Expectation::Kind::Wraps;
+  e.landmark = "waist";
+  e.target.kind = Landmark::Kind::Ring;
+  e.target.ring_center = Eigen::Vector3d(0, 1.0, 0);
+  std::vector<Eigen::Vector3d> pos;
+  std::vector<std::array<int, 3>> tris;
+  // Placed with its top edge at the ring, and sagged a centimetre there:
+  // still round the waist.
+  band_round(-0.01, 2 * M_PI, &pos, &tris);
+  EXPECT_EQ(min_layers_around(e, pos, tris), 1);
+  band_round(0.0, 2 * M_PI, &pos, &tris);
+  EXPECT_EQ(min_layers_around(e, pos, tris), 1);
+  // Hung from the hips, 6 cm under the waist line: not round the waist.
+  band_round(-0.06, 2 * M_PI, &pos, &tris);
+  EXPECT_EQ(min_layers_around(e, pos, tris), 0);
+  // Open at the front (the canonical start's opening, 15% of the way round).
+  band_round(-0.01, 0.85 * 2 * M_PI, &pos, &tris);
+  EXPECT_EQ(min_layers_around(e, pos, tris), 0);
+}
+
 // A 60 cm cloth laid on round a vertical axis as a wrap lays it: every
 // node follows the lay, so at the end each is where the spiral puts it,
 // and the whole lay goes through the schedule's JSON form and back.
