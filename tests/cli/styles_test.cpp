@@ -95,6 +95,27 @@ TEST(StyleProgress, TheLungiFoldsItsHemUpAboveTheKnee) {
   EXPECT_EQ(r.at("penetration").at("count").get<int>(), 0);
 }
 
+// The tucked-back dhoti does not meet the bar above yet either (its layers
+// cross where the end goes between the legs, and it is stretched there),
+// but what it does is held here: it completes, the end taken between the
+// legs comes up behind and is tucked in at the back of the waist, and the
+// waist is covered all round (its own `expect` lines). Before the pass drew
+// the end through top first, the top of the gathered end went into the
+// pelvis under the crotch and the end stayed there.
+TEST(StyleProgress, TheTuckedBackDhotiTakesItsEndBetweenTheLegsAndTucksItBehind) {
+  int code = 0;
+  std::string out;
+  const nlohmann::json r =
+      run_draft("dhoti_tucked_back", " --set resolution=5cm", "drape_style_progress_tucked_back", &code, &out);
+  EXPECT_EQ(code, 0) << out;
+  ASSERT_FALSE(r.is_null()) << "no report: " << out;
+  EXPECT_TRUE(r.at("completed").get<bool>());
+  EXPECT_TRUE(r.at("blew_up_at_s").is_null()) << r.at("blew_up_at_s");
+  ASSERT_EQ(r.at("expectations").size(), 5u);
+  for (const auto& e : r.at("expectations"))
+    EXPECT_TRUE(e.at("passed").get<bool>()) << e.at("text").get<std::string>() << ": " << e.at("detail").get<std::string>();
+}
+
 // The toga does not meet the bar above either (its cloth crosses itself
 // where the rest piles on the floor, and it is stretched at the left
 // shoulder), but what it does is held here, at a coarse 10 cm (about 2 500
