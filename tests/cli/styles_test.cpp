@@ -76,6 +76,24 @@ INSTANTIATE_TEST_SUITE_P(Stdlib, StyleDrapes,
                            return i.param.style + "_" + (i.param.resolution.empty() ? std::string("own") : i.param.resolution);
                          });
 
+// For a style that does not meet that bar yet: runs it at draft and
+// `resolution`, and checks that it completes without blowing up and passes
+// each of its `expectations` own `expect` lines. Its report in *report.
+void completes_with_its_expectations(const std::string& style, const std::string& resolution, size_t expectations,
+                                     nlohmann::json* report) {
+  int code = 0;
+  std::string out;
+  *report = run_draft(style, " --set resolution=" + resolution, "drape_style_progress_" + style, &code, &out);
+  const nlohmann::json& r = *report;
+  EXPECT_EQ(code, 0) << out;
+  ASSERT_FALSE(r.is_null()) << "no report: " << out;
+  EXPECT_TRUE(r.at("completed").get<bool>());
+  EXPECT_TRUE(r.at("blew_up_at_s").is_null()) << r.at("blew_up_at_s");
+  ASSERT_EQ(r.at("expectations").size(), expectations);
+  for (const auto& e : r.at("expectations"))
+    EXPECT_TRUE(e.at("passed").get<bool>()) << e.at("text").get<std::string>() << ": " << e.at("detail").get<std::string>();
+}
+
 // The lungi does not meet the bar above yet (its two hem turns cross where
 // they overlap, and it is stretched past the limit there), but what it does
 // is held here: it completes, its hem is folded up to the waist so that it
@@ -83,15 +101,9 @@ INSTANTIATE_TEST_SUITE_P(Stdlib, StyleDrapes,
 // body. Before the hem was folded over the cloth at the waist turn by turn
 // it stopped at the shin (lowest cloth 0.20 m, the knee at 0.48 m).
 TEST(StyleProgress, TheLungiFoldsItsHemUpAboveTheKnee) {
-  int code = 0;
-  std::string out;
-  const nlohmann::json r = run_draft("lungi", " --set resolution=5cm", "drape_style_progress_lungi", &code, &out);
-  EXPECT_EQ(code, 0) << out;
-  ASSERT_FALSE(r.is_null()) << "no report: " << out;
-  EXPECT_TRUE(r.at("completed").get<bool>());
-  ASSERT_EQ(r.at("expectations").size(), 2u);
-  for (const auto& e : r.at("expectations"))
-    EXPECT_TRUE(e.at("passed").get<bool>()) << e.at("text").get<std::string>() << ": " << e.at("detail").get<std::string>();
+  nlohmann::json r;
+  completes_with_its_expectations("lungi", "5cm", 2, &r);
+  if (r.is_null()) return;
   EXPECT_EQ(r.at("penetration").at("count").get<int>(), 0);
 }
 
@@ -103,17 +115,8 @@ TEST(StyleProgress, TheLungiFoldsItsHemUpAboveTheKnee) {
 // the end through top first, the top of the gathered end went into the
 // pelvis under the crotch and the end stayed there.
 TEST(StyleProgress, TheTuckedBackDhotiTakesItsEndBetweenTheLegsAndTucksItBehind) {
-  int code = 0;
-  std::string out;
-  const nlohmann::json r =
-      run_draft("dhoti_tucked_back", " --set resolution=5cm", "drape_style_progress_tucked_back", &code, &out);
-  EXPECT_EQ(code, 0) << out;
-  ASSERT_FALSE(r.is_null()) << "no report: " << out;
-  EXPECT_TRUE(r.at("completed").get<bool>());
-  EXPECT_TRUE(r.at("blew_up_at_s").is_null()) << r.at("blew_up_at_s");
-  ASSERT_EQ(r.at("expectations").size(), 5u);
-  for (const auto& e : r.at("expectations"))
-    EXPECT_TRUE(e.at("passed").get<bool>()) << e.at("text").get<std::string>() << ": " << e.at("detail").get<std::string>();
+  nlohmann::json r;
+  completes_with_its_expectations("dhoti_tucked_back", "5cm", 5, &r);
 }
 
 // The toga does not meet the bar above either (its cloth crosses itself
@@ -124,16 +127,8 @@ TEST(StyleProgress, TheTuckedBackDhotiTakesItsEndBetweenTheLegsAndTucksItBehind)
 // right forearm free. Dropped from 2.55 m at the start instead of let down
 // by its straight edge, it took 8 times as long at 5 cm.
 TEST(StyleProgress, TheTogaCoversTheLeftShoulderChestAndBackAndLeavesTheRightArmFree) {
-  int code = 0;
-  std::string out;
-  const nlohmann::json r = run_draft("toga_virilis", " --set resolution=10cm", "drape_style_progress_toga", &code, &out);
-  EXPECT_EQ(code, 0) << out;
-  ASSERT_FALSE(r.is_null()) << "no report: " << out;
-  EXPECT_TRUE(r.at("completed").get<bool>());
-  EXPECT_TRUE(r.at("blew_up_at_s").is_null()) << r.at("blew_up_at_s");
-  ASSERT_EQ(r.at("expectations").size(), 4u);
-  for (const auto& e : r.at("expectations"))
-    EXPECT_TRUE(e.at("passed").get<bool>()) << e.at("text").get<std::string>() << ": " << e.at("detail").get<std::string>();
+  nlohmann::json r;
+  completes_with_its_expectations("toga_virilis", "10cm", 4, &r);
 }
 
 }  // namespace
