@@ -2895,8 +2895,27 @@ ActionResult Compiler::action(const ast::Action& a, ActionContext ctx) {
         if (aa.angle() > 1e-6) t.turn = aa.axis() * aa.angle();
       }
       if (gathered) {
-        gather(kBunch / extent);
+        // Drawn over top first, as a pass draws an end between the legs: the
+        // rest follows in a line 40 cm long, so that over the landmark the
+        // bunch lies along the way over it, not upright through it. (A sari's
+        // end gathered upright went over the shoulder with its lower half
+        // in it, and the sheet rose outside the left arm instead of across
+        // the chest.)
         t.turn = Vec3::Zero();
+        t.target_offsets.clear();
+        t.trail.clear();
+        size_t top = 0;
+        for (size_t i = 0; i < subject->nodes.size(); ++i)
+          if (g->pattern->node_uv(static_cast<size_t>(subject->nodes[i])).y() <
+              g->pattern->node_uv(static_cast<size_t>(subject->nodes[top])).y())
+            top = i;
+        const Vec2 uv_top = g->pattern->node_uv(static_cast<size_t>(subject->nodes[top]));
+        double far = 0;
+        for (int nd : subject->nodes) far = std::max(far, (g->pattern->node_uv(static_cast<size_t>(nd)) - uv_top).norm());
+        for (int nd : subject->nodes)
+          t.trail.push_back(far > 0 ? (g->pattern->node_uv(static_cast<size_t>(nd)) - uv_top).norm() * kBunch / far : 0.0);
+        t.gather_length = std::max(0.1, (t.waypoints.front() - from).norm() - 0.1);
+        t.trail_grows = true;
       }
       if (clause(a, "release after pass")) {
         t.release = time_at_fraction(start, start + dur, path.pass_fraction);

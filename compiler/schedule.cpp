@@ -60,11 +60,13 @@ Vec3 track_centre_at(const Track& track, const Vec3& start_centre, double t) {
 Vec3 trail_point(const Track& track, const TrackPath& path, size_t node, const Vec3& spread, double s) {
   const double lead = s * path.length();
   // The spread is drawn in smoothly while the lead goes its first
-  // `gather_length`; a node further behind than the lead has gone waits
-  // where the path begins.
+  // `gather_length` (and, with `trail_grows`, the line drawn out as it
+  // goes). A node further behind than the lead has gone waits where the
+  // path begins.
   const double x = track.gather_length > 0 ? std::min(1.0, lead / track.gather_length) : 1.0;
   const double keep = 1 - x * x * (3 - 2 * x);
-  return path.at(lead - track.trail[node]) + keep * spread;
+  const double behind = track.trail_grows ? (1 - keep) * track.trail[node] : track.trail[node];
+  return path.at(lead - behind) + keep * spread;
 }
 
 LayPath::LayPath(const Lay& lay) : lay_(lay) {

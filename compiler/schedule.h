@@ -124,6 +124,11 @@ struct Track {
   // centre with their offsets.
   std::vector<double> trail;
   double gather_length = 0;
+  // The line drawn out only as the spread is drawn in (a throw: an end
+  // held upright and lifted along itself was stretched 26% when the line
+  // was laid on the whole spread from the start); otherwise laid on from
+  // the start (a pass, whose way starts across the end).
+  bool trail_grows = false;
   // Without target offsets: the held cloth turns about its centre by this
   // rotation (axis × angle in radians) as the drive goes, as a hand does
   // that throws an end over a shoulder. Zero: no turn.

@@ -109,8 +109,8 @@ std::string to_text(const Schedule& s) {
     if (!t.trail.empty()) {
       double behind = 0;
       for (double d : t.trail) behind = std::max(behind, d);
-      out += fmt::format("  trail {} nodes up to {} m behind the lead, gathered over {} m\n", t.trail.size(), num(behind),
-                         num(t.gather_length));
+      out += fmt::format("  trail {} nodes up to {} m behind the lead, gathered over {} m{}\n", t.trail.size(), num(behind),
+                         num(t.gather_length), t.trail_grows ? ", drawn out as it gathers" : "");
     }
     out += fmt::format("  from {} \"{}\"\n", source(t.source), t.source.text);
   }
@@ -199,6 +199,7 @@ nlohmann::json to_json(const Schedule& s) {
     if (!t.trail.empty()) {
       tj["trail"] = t.trail;
       tj["gather_length"] = t.gather_length;
+      if (t.trail_grows) tj["trail_grows"] = true;
     }
     if (t.turn.norm() > 0) tj["turn"] = vec_json(t.turn);
     if (t.lay) {
@@ -300,6 +301,7 @@ std::optional<Schedule> from_json(const nlohmann::json& j, std::string* error) {
       if (tj.contains("trail")) {
         t.trail = tj.at("trail").get<std::vector<double>>();
         t.gather_length = tj.value("gather_length", 0.0);
+        t.trail_grows = tj.value("trail_grows", false);
         if (t.trail.size() != t.nodes.size())
           throw std::runtime_error(
               fmt::format("track {}: its trail has {} distances for {} nodes", t.id, t.trail.size(), t.nodes.size()));

@@ -664,6 +664,48 @@ TEST(Placement, APassDrawsTheEndThroughBetweenTheLegsClearOfTheBodyAndHangsItFro
     EXPECT_LT(sched::trail_point(*pass, path, i, Vec3::Zero(), 1.0).y(), top.y() + 1e-9) << i;
 }
 
+TEST(Placement, AWideEndThrownOverTheShoulderGoesOverTopFirstUnstretchedAndClearOfTheBody) {
+  // A sari's end, a metre wide, held upright out in front: gathered upright
+  // it went over the shoulder with its lower half in it; drawn out into a
+  // line over the whole way it was stretched as the hand lifted it along
+  // itself.
+  auto c = compile_text("garment sari = rectangle(3 m, 1 m)\n"
+                        "place sari around waist leaving sari.end.right free\n"
+                        "throw sari.end.right over shoulder.left over 3 s\n");
+  ASSERT_TRUE(c.schedule) << c.diagnostics;
+  const auto* t = first_track(*c.schedule, "throw");
+  ASSERT_NE(t, nullptr);
+  ASSERT_EQ(t->trail.size(), t->nodes.size());
+  EXPECT_TRUE(t->trail_grows);
+  const auto& start = c.schedule->garments.front().initial_positions;
+  Vec3 centre = Vec3::Zero();
+  for (int n : t->nodes) centre += start[static_cast<size_t>(n)];
+  centre /= static_cast<double>(t->nodes.size());
+  const sched::TrackPath path(*t, centre);
+  testing::ToyBody toy;
+  const BodyInfo* body = &toy;
+  double worst_stretch = 0;
+  for (int k = 0; k <= 100; ++k) {
+    const double s = k / 100.0;
+    std::vector<Vec3> at;
+    for (size_t i = 0; i < t->nodes.size(); ++i) {
+      at.push_back(sched::trail_point(*t, path, i, start[static_cast<size_t>(t->nodes[i])] - centre, s));
+      EXPECT_GT(body->signed_distance(at.back(), nullptr), 0.0) << "node " << i << " at progress " << s;
+    }
+    for (size_t i = 1; i < at.size(); ++i) {
+      const double rest = (start[static_cast<size_t>(t->nodes[i])] - start[static_cast<size_t>(t->nodes[i - 1])]).norm();
+      worst_stretch = std::max(worst_stretch, (at[i] - at[i - 1]).norm() / rest - 1);
+    }
+  }
+  EXPECT_LT(worst_stretch, 0.05);
+  // At the end the bunch lies along the way over the shoulder: the lead is
+  // down behind it, the last of it 40 cm back along the way.
+  const Vec3 lead = sched::trail_point(*t, path, 0, Vec3::Zero(), 1.0);
+  const Vec3 last = sched::trail_point(*t, path, t->nodes.size() - 1, Vec3::Zero(), 1.0);
+  EXPECT_GT(last.y(), lead.y());
+  EXPECT_GT(last.z(), lead.z());
+}
+
 TEST(Placement, ALiftGathersAHandfulButRaisesAWholeEdgeAsItLies) {
   auto c = compile_text("garment cloth = rectangle(1.2 m, 0.8 m)\n  resolution 5 cm\n"
                         "place cloth around waist\n"
