@@ -630,6 +630,20 @@ TEST(Placement, AFreeEndLetGoFallsAndIsTakenUpFromWhereItLies) {
   }
 }
 
+// Where each node of a trailing track (a pass, a wide throw) is at progress
+// s, starting from where the placement put it.
+std::vector<Vec3> trailing_nodes_at(const sched::Schedule& sc, const sched::Track& t, double s) {
+  const auto& start = sc.garments.front().initial_positions;
+  Vec3 centre = Vec3::Zero();
+  for (int n : t.nodes) centre += start[static_cast<size_t>(n)];
+  centre /= static_cast<double>(t.nodes.size());
+  const sched::TrackPath path(t, centre);
+  std::vector<Vec3> at;
+  for (size_t i = 0; i < t.nodes.size(); ++i)
+    at.push_back(sched::trail_point(t, path, i, start[static_cast<size_t>(t.nodes[i])] - centre, s));
+  return at;
+}
+
 TEST(Placement, APassDrawsTheEndThroughBetweenTheLegsClearOfTheBodyAndHangsItFromItsTop) {
   // The whole end, not only its centre, stays out of the body all the way:
   // a bunch that stood upright under the crotch put its top in the pelvis.
@@ -640,28 +654,21 @@ TEST(Placement, APassDrawsTheEndThroughBetweenTheLegsClearOfTheBodyAndHangsItFro
   const auto* pass = first_track(*c.schedule, "pass");
   ASSERT_NE(pass, nullptr);
   ASSERT_EQ(pass->trail.size(), pass->nodes.size());
-  const auto& start = c.schedule->garments.front().initial_positions;
-  Vec3 centre = Vec3::Zero();
-  for (int n : pass->nodes) centre += start[static_cast<size_t>(n)];
-  centre /= static_cast<double>(pass->nodes.size());
-  const sched::TrackPath path(*pass, centre);
   testing::ToyBody toy;
   const BodyInfo* body = &toy;
   double lowest_under = 1e9;
   for (int k = 0; k <= 100; ++k) {
     const double s = k / 100.0;
-    for (size_t i = 0; i < pass->nodes.size(); ++i) {
-      const Vec3 p = sched::trail_point(*pass, path, i, start[static_cast<size_t>(pass->nodes[i])] - centre, s);
-      EXPECT_GT(body->signed_distance(p, nullptr), 0.0) << "node " << i << " at progress " << s;
+    for (const Vec3& p : trailing_nodes_at(*c.schedule, *pass, s)) {
+      EXPECT_GT(body->signed_distance(p, nullptr), 0.0) << "at progress " << s;
       if (std::abs(p.z()) < 0.02) lowest_under = std::min(lowest_under, p.y());
     }
   }
   EXPECT_LT(lowest_under, 0.86) << "it went under the crotch";
   // At the end the top is at the back of the waist, and the rest hangs under it.
-  const Vec3 top = sched::trail_point(*pass, path, 0, Vec3::Zero(), 1.0);
-  EXPECT_LT(top.z(), -0.05);
-  for (size_t i = 1; i < pass->nodes.size(); ++i)
-    EXPECT_LT(sched::trail_point(*pass, path, i, Vec3::Zero(), 1.0).y(), top.y() + 1e-9) << i;
+  const std::vector<Vec3> end = trailing_nodes_at(*c.schedule, *pass, 1.0);
+  EXPECT_LT(end.front().z(), -0.05);
+  for (size_t i = 1; i < end.size(); ++i) EXPECT_LT(end[i].y(), end.front().y() + 1e-9) << i;
 }
 
 TEST(Placement, AWideEndThrownOverTheShoulderGoesOverTopFirstUnstretchedAndClearOfTheBody) {
@@ -678,21 +685,15 @@ TEST(Placement, AWideEndThrownOverTheShoulderGoesOverTopFirstUnstretchedAndClear
   ASSERT_EQ(t->trail.size(), t->nodes.size());
   EXPECT_TRUE(t->trail_grows);
   const auto& start = c.schedule->garments.front().initial_positions;
-  Vec3 centre = Vec3::Zero();
-  for (int n : t->nodes) centre += start[static_cast<size_t>(n)];
-  centre /= static_cast<double>(t->nodes.size());
-  const sched::TrackPath path(*t, centre);
   testing::ToyBody toy;
   const BodyInfo* body = &toy;
   double worst_stretch = 0;
   for (int k = 0; k <= 100; ++k) {
     const double s = k / 100.0;
-    std::vector<Vec3> at;
-    for (size_t i = 0; i < t->nodes.size(); ++i) {
-      at.push_back(sched::trail_point(*t, path, i, start[static_cast<size_t>(t->nodes[i])] - centre, s));
-      EXPECT_GT(body->signed_distance(at.back(), nullptr), 0.0) << "node " << i << " at progress " << s;
-    }
-    for (size_t i = 1; i < at.size(); ++i) {
+    const std::vector<Vec3> at = trailing_nodes_at(*c.schedule, *t, s);
+    for (size_t i = 0; i < at.size(); ++i) {
+      EXPECT_GT(body->signed_distance(at[i], nullptr), 0.0) << "node " << i << " at progress " << s;
+      if (i == 0) continue;
       const double rest = (start[static_cast<size_t>(t->nodes[i])] - start[static_cast<size_t>(t->nodes[i - 1])]).norm();
       worst_stretch = std::max(worst_stretch, (at[i] - at[i - 1]).norm() / rest - 1);
     }
@@ -700,10 +701,9 @@ TEST(Placement, AWideEndThrownOverTheShoulderGoesOverTopFirstUnstretchedAndClear
   EXPECT_LT(worst_stretch, 0.05);
   // At the end the bunch lies along the way over the shoulder: the lead is
   // down behind it, the last of it 40 cm back along the way.
-  const Vec3 lead = sched::trail_point(*t, path, 0, Vec3::Zero(), 1.0);
-  const Vec3 last = sched::trail_point(*t, path, t->nodes.size() - 1, Vec3::Zero(), 1.0);
-  EXPECT_GT(last.y(), lead.y());
-  EXPECT_GT(last.z(), lead.z());
+  const std::vector<Vec3> end = trailing_nodes_at(*c.schedule, *t, 1.0);
+  EXPECT_GT(end.back().y(), end.front().y());
+  EXPECT_GT(end.back().z(), end.front().z());
 }
 
 TEST(Placement, ALiftGathersAHandfulButRaisesAWholeEdgeAsItLies) {
