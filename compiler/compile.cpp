@@ -2414,6 +2414,28 @@ ActionResult Compiler::action(const ast::Action& a, ActionContext ctx) {
     t.target_offsets.clear();
     for (const auto& p : start_pos) t.target_offsets.push_back((p - from) * factor);
   };
+  // Drawn along the path top first (`Track::trail`): the node of least v
+  // (the top, as the cloth hangs) leads, and each other follows as far
+  // behind as it lies from the top in the flat cloth, times `scale`
+  // (scale < 1: gathered on the way). Returns how far the farthest lies
+  // from the top in the flat cloth.
+  auto draw_top_first = [&](double scale) {
+    t.target_offsets.clear();
+    t.trail.clear();
+    size_t top = 0;
+    for (size_t i = 0; i < subject->nodes.size(); ++i)
+      if (g->pattern->node_uv(static_cast<size_t>(subject->nodes[i])).y() <
+          g->pattern->node_uv(static_cast<size_t>(subject->nodes[top])).y())
+        top = i;
+    const Vec2 uv_top = g->pattern->node_uv(static_cast<size_t>(subject->nodes[top]));
+    double far = 0;
+    for (int nd : subject->nodes) {
+      const double d = (g->pattern->node_uv(static_cast<size_t>(nd)) - uv_top).norm();
+      far = std::max(far, d);
+      t.trail.push_back(d * scale);
+    }
+    return far;
+  };
   // Each node to the ring at its own bearing, `out` beyond it, a wound
   // hem's layers kept in order (turned over when it is folded up).
   auto onto_ring = [&](const Landmark& ring, double out, bool folded_up, double max_length,
@@ -2844,16 +2866,9 @@ ActionResult Compiler::action(const ast::Action& a, ActionContext ctx) {
       // and the tucked-back dhoti's end never came up behind. Gathered
       // tighter, 14 cm, the cloth next to it was stretched to a fan and that
       // dhoti blew up at 8 s.)
-      {
-        constexpr double kGathered = 0.3;
-        double v_top = std::numeric_limits<double>::max();
-        for (int nd : subject->nodes) v_top = std::min(v_top, g->pattern->node_uv(static_cast<size_t>(nd)).y());
-        t.target_offsets.clear();
-        t.trail.clear();
-        for (int nd : subject->nodes)
-          t.trail.push_back((g->pattern->node_uv(static_cast<size_t>(nd)).y() - v_top) * kGathered);
-        t.gather_length = std::max(0.1, (from - crotch->point).norm() - 0.2);
-      }
+      constexpr double kGathered = 0.3;
+      draw_top_first(kGathered);
+      t.gather_length = std::max(0.1, (from - crotch->point).norm() - 0.2);
       break;
     }
     case ast::Verb::Throw: {
@@ -2902,18 +2917,8 @@ ActionResult Compiler::action(const ast::Action& a, ActionContext ctx) {
         // in it, and the sheet rose outside the left arm instead of across
         // the chest.)
         t.turn = Vec3::Zero();
-        t.target_offsets.clear();
-        t.trail.clear();
-        size_t top = 0;
-        for (size_t i = 0; i < subject->nodes.size(); ++i)
-          if (g->pattern->node_uv(static_cast<size_t>(subject->nodes[i])).y() <
-              g->pattern->node_uv(static_cast<size_t>(subject->nodes[top])).y())
-            top = i;
-        const Vec2 uv_top = g->pattern->node_uv(static_cast<size_t>(subject->nodes[top]));
-        double far = 0;
-        for (int nd : subject->nodes) far = std::max(far, (g->pattern->node_uv(static_cast<size_t>(nd)) - uv_top).norm());
-        for (int nd : subject->nodes)
-          t.trail.push_back(far > 0 ? (g->pattern->node_uv(static_cast<size_t>(nd)) - uv_top).norm() * kBunch / far : 0.0);
+        const double far = draw_top_first(1.0);
+        for (double& d : t.trail) d = far > 0 ? d * kBunch / far : 0.0;
         t.gather_length = std::max(0.1, (t.waypoints.front() - from).norm() - 0.1);
         t.trail_grows = true;
       }
