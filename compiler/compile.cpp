@@ -2912,10 +2912,10 @@ ActionResult Compiler::action(const ast::Action& a, ActionContext ctx) {
       if (gathered) {
         // Drawn over top first, as a pass draws an end between the legs: the
         // rest follows in a line 40 cm long, so that over the landmark the
-        // bunch lies along the way over it, not upright through it. (A sari's
-        // end gathered upright went over the shoulder with its lower half
-        // in it, and the sheet rose outside the left arm instead of across
-        // the chest.)
+        // bunch lies along the way over it, not upright across it. (A sari's
+        // end gathered upright reached 20 cm above and below its path over
+        // the shoulder, and the sheet rose outside the left arm instead of
+        // across the chest.)
         t.turn = Vec3::Zero();
         const double far = draw_top_first(1.0);
         for (double& d : t.trail) d = far > 0 ? d * kBunch / far : 0.0;
