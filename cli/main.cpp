@@ -41,10 +41,15 @@ std::atomic<bool> g_interrupted{false};
 
 extern "C" void on_sigint(int) { g_interrupted.store(true); }
 
+// A draft's cloth is meshed no finer than this (m): a preview in seconds,
+// the folds coarser (`--quality draft`).
+constexpr double kDraftEdge = 0.05;
+
 struct CommonScriptOptions {
   std::vector<std::string> sets;
   std::string body_file;
   std::string preset;
+  double coarsest_edge = 0.0;  // m; set by `run --quality draft`, not an option of its own
 };
 
 void add_body_options(CLI::App* cmd, CommonScriptOptions& o) {
@@ -104,7 +109,7 @@ int load_and_compile(const std::string& arg, const CommonScriptOptions& o, runti
   }
   BodyChoice choice{o.body_file, o.preset};
   Diagnostics diags;
-  *out = compile_file(*path, *text, sets, choice, bodies, patterns, diags);
+  *out = compile_file(*path, *text, sets, choice, bodies, patterns, diags, o.coarsest_edge);
   diags.render(std::cerr);
   if (path_out) *path_out = *path;
   if (!out->schedule) {
@@ -154,7 +159,9 @@ int main(int argc, char** argv) {
   run->add_flag("--animate", run_animate, "Put the draping itself into the .glb as an animation");
   run->add_option("--until", run_until, "Stop after this many simulated seconds, to see the drape half way (expectations are still checked)")
       ->check(CLI::PositiveNumber);
-  run->add_option("--quality", run_quality, "draft, normal or high: how finely time is stepped")
+  run->add_option("--quality", run_quality,
+                  "draft, normal or high: how finely time is stepped; a draft also meshes the cloth no finer than 5 cm, "
+                  "unless --set resolution=... says otherwise")
       ->check(CLI::IsMember({"draft", "normal", "high"}));
   run->add_option("--threads", run_threads, "Threads for the solver (default: all cores)");
   run->add_flag("-q,--quiet", run_quiet, "No progress line and no summary");
@@ -224,6 +231,10 @@ int main(int argc, char** argv) {
   if (*run) {
     Compiled c;
     std::string path;
+    // A draft is meshed at 5 cm or coarser, unless the user names a resolution.
+    const bool resolution_set = std::any_of(run_opts.sets.begin(), run_opts.sets.end(),
+                                            [](const std::string& s) { return s.rfind("resolution=", 0) == 0; });
+    if (run_quality == "draft" && !resolution_set) run_opts.coarsest_edge = kDraftEdge;
     int rc = load_and_compile(run_script, run_opts, bodies, patterns, &c, &path);
     if (rc != kExitOk) return rc;
     const sched::Schedule& s = *c.schedule;
@@ -349,9 +360,13 @@ int main(int argc, char** argv) {
     for (const auto& e : result.expectations) passed += e.passed;
     if (!run_quiet) {
       std::cerr << fmt::format(
-          "drape: {} {} {:.1f} s ({:.1f} s simulated, {} substeps, {} vertices, {} triangles)\n",
+          "drape: {} {} {:.1f} s ({:.1f} s simulated, {} substeps, {} vertices, {} triangles{})\n",
           s.style.empty() ? path : s.style, result.blew_up_at >= 0 ? "blew up and stopped after" : "draped in",
-          result.wall_seconds, result.simulated_seconds, result.substeps, result.vertices, result.triangles);
+          result.wall_seconds, result.simulated_seconds, result.substeps, result.vertices, result.triangles,
+          run_opts.coarsest_edge > 0
+              ? fmt::format("; a draft: the cloth meshed at {:.0f} cm or coarser, --quality normal for its folds",
+                            run_opts.coarsest_edge * 100)
+              : std::string());
       std::cerr << fmt::format(
           "  strain max {:.1f}%{} mean {:.2f}%, penetrations {}, self-intersections {}, kinetic energy {:.2g} J\n",
           result.strain_max * 100, nearest_point_landmark(*body, result.strain_max_at), result.strain_mean * 100,

@@ -30,6 +30,10 @@ struct CompileOptions {
   std::function<std::optional<std::string>(const std::string& path)> read_file;
   double settle_gap = 0.5;         // s between consecutive actions
   double final_settle = 1.0;       // s after the last action
+  // When above zero, every garment is meshed no finer than this edge
+  // length (m), whatever its `resolution` says: `drape run --quality draft`
+  // previews a style at 5 cm.
+  double coarsest_edge = 0.0;
 };
 
 // Compiles `file` (parsed from `source`). Returns nullopt when there were

@@ -224,4 +224,33 @@ TEST(Cli, SetOverridesAreCheckedLikeSource) {
   EXPECT_NE(unknown.out.find("did you mean `length`?"), std::string::npos) << unknown.out;
 }
 
+// A draft is a preview: its cloth is meshed at 5 cm (a style's own is 2 or
+// 3 cm), so that every style can be looked at in seconds, and the run says
+// so. A resolution the user names is kept.
+TEST(Cli, ADraftMeshesTheClothAtFiveCentimetresUnlessTheUserNamesAResolution) {
+  const fs::path dir = scratch("draft");
+  auto triangles = [&](const std::string& args, std::string* out) {
+    const fs::path report = dir / "report.json";
+    fs::remove(report);
+    Result run = drape("run wrap_around --until 0.05 --no-png " + args + " -o " + (dir / "w.glb").string() +
+                       " --report " + report.string());
+    // Stopped after 0.05 s, the cloth is not round the waist yet: its
+    // `expect` lines fail (exit 1). Only its mesh is looked at here.
+    EXPECT_EQ(run.code, 1) << run.out;
+    *out = run.out;
+    std::ifstream in(report);
+    return in ? nlohmann::json::parse(in)["triangles"].get<int>() : -1;
+  };
+  std::string draft_out, out;
+  const int draft = triangles("--quality draft", &draft_out);
+  EXPECT_EQ(draft, triangles("--quality normal --set resolution=5cm", &out));
+  EXPECT_NE(draft_out.find("a draft: the cloth meshed at 5 cm or coarser"), std::string::npos) << draft_out;
+  EXPECT_EQ(out.find("a draft"), std::string::npos) << out;
+  const int own = triangles("--quality normal", &out);
+  EXPECT_GT(own, 4 * draft);  // 2 cm against 5 cm: about 6 times as many
+  EXPECT_EQ(triangles("--quality draft --set resolution=2cm", &out), own);
+  EXPECT_EQ(out.find("a draft"), std::string::npos) << out;
+  fs::remove_all(dir);
+}
+
 }  // namespace
