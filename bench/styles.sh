@@ -2,8 +2,10 @@
 # The standard library's speed bars (issue 7), measured: every style on the
 # built-in default body at normal quality and its own resolution, and at
 # draft quality, one run at a time. Prints one row per run: style, quality,
-# triangles, wall time, the bar, and whether it was met (the toga's bar also
-# asks for at least 40 000 triangles). A run stopped by the timeout has not
+# triangles, the wall time of the whole command (what a user waits: compile,
+# drape, files) and of the draping alone (the report's), the bar, and
+# whether the command met it (the toga's bar also asks for at least 40 000
+# triangles). A run stopped by the timeout has not
 # met its bar; a run that completes but fails its `expect` lines still
 # counts for speed, and says so.
 #
@@ -29,7 +31,7 @@ while [ $# -gt 0 ]; do
     --qualities) qualities=$2; shift 2 ;;
     --timeout) timeout_s=$2; shift 2 ;;
     -o) out=$2; shift 2 ;;
-    -h|--help) sed -n '2,17p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h|--help) sed -n '2,19p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) echo "bench/styles.sh: unknown option \`$1\` (see --help)" >&2; exit 2 ;;
   esac
 done
@@ -37,7 +39,7 @@ done
 [ -n "$styles" ] || styles=$("$drape" list | awk '{print $1}')
 mkdir -p "$out"
 
-printf '%-18s %-7s %9s %9s %6s  %s\n' style quality triangles wall_s bar_s result
+printf '%-18s %-7s %9s %9s %9s %6s  %s\n' style quality triangles command_s drape_s bar_s result
 for style in $styles; do
   for quality in $qualities; do
     if [ "$quality" = draft ]; then bar=30
@@ -54,14 +56,14 @@ for style in $styles; do
     if [ ! -f "$report" ]; then
       why="not done"
       [ "$rc" = 124 ] && why="stopped at the ${timeout_s} s timeout"
-      printf '%-18s %-7s %9s %9.1f %6s  %s\n' "$style" "$quality" "-" "$wall" "$bar" "MISSED ($why, exit $rc)"
+      printf '%-18s %-7s %9s %9.1f %9s %6s  %s\n' "$style" "$quality" "-" "$wall" "-" "$bar" "MISSED ($why, exit $rc)"
       continue
     fi
-    python3 - "$report" "$bar" "$style" "$quality" <<'EOF'
+    python3 - "$report" "$bar" "$style" "$quality" "$wall" <<'EOF'
 import json, sys
 r = json.load(open(sys.argv[1]))
-bar, style, quality = float(sys.argv[2]), sys.argv[3], sys.argv[4]
-wall, tris = r["wall_seconds"], r["triangles"]
+bar, style, quality, wall = float(sys.argv[2]), sys.argv[3], sys.argv[4], float(sys.argv[5])
+tris = r["triangles"]
 notes = []
 met = r["completed"] and wall < bar
 if not r["completed"]:
@@ -72,7 +74,7 @@ if style == "toga_virilis" and quality == "normal" and tris < 40000:
 failed = [e["text"] for e in r["expectations"] if not e["passed"]]
 if failed:
     notes.append("expect failed: " + "; ".join(failed))
-print("%-18s %-7s %9d %9.1f %6.0f  %s%s" % (style, quality, tris, wall, bar, "met" if met else "MISSED",
+print("%-18s %-7s %9d %9.1f %9.1f %6.0f  %s%s" % (style, quality, tris, wall, r["wall_seconds"], bar, "met" if met else "MISSED",
                                             " (" + ", ".join(notes) + ")" if notes else ""))
 EOF
   done
