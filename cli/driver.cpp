@@ -93,7 +93,7 @@ bool parse_sets(const std::vector<std::string>& items, std::vector<compiler::Ove
 
 Compiled compile_file(const std::string& path, const std::string& text, const std::vector<compiler::Override>& sets,
                       const BodyChoice& body, runtime::BodyLibrary& bodies, runtime::PatternLibrary& patterns,
-                      Diagnostics& diags, double coarsest_edge) {
+                      Diagnostics& diags, double finest_edge) {
   Compiled c;
   c.source = std::make_shared<const SourceFile>(path, text);
   diags.keep(c.source);
@@ -101,7 +101,7 @@ Compiled compile_file(const std::string& path, const std::string& text, const st
   if (diags.has_errors()) return c;
   compiler::CompileOptions opt;
   opt.overrides = sets;
-  opt.coarsest_edge = coarsest_edge;
+  opt.finest_edge = finest_edge;
   opt.default_body = body.spec();
   opt.stdlib_dir = stdlib_dir();
   opt.read_file = [](const std::string& p) { return read_text_file(p); };

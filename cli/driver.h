@@ -53,7 +53,7 @@ struct Compiled {
 // whose `schedule` is empty when there were errors.
 Compiled compile_file(const std::string& path, const std::string& text, const std::vector<compiler::Override>& sets,
                       const BodyChoice& body, runtime::BodyLibrary& bodies, runtime::PatternLibrary& patterns,
-                      Diagnostics& diags, double coarsest_edge = 0.0);
+                      Diagnostics& diags, double finest_edge = 0.0);
 
 // Parses `--set NAME=VALUE` items; false with a message when one is malformed.
 bool parse_sets(const std::vector<std::string>& items, std::vector<compiler::Override>* out, std::string* message);

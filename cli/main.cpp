@@ -49,7 +49,7 @@ struct CommonScriptOptions {
   std::vector<std::string> sets;
   std::string body_file;
   std::string preset;
-  double coarsest_edge = 0.0;  // m; set by `run --quality draft`, not an option of its own
+  double finest_edge = 0.0;  // m; set by `run --quality draft`, not an option of its own
 };
 
 void add_body_options(CLI::App* cmd, CommonScriptOptions& o) {
@@ -109,7 +109,7 @@ int load_and_compile(const std::string& arg, const CommonScriptOptions& o, runti
   }
   BodyChoice choice{o.body_file, o.preset};
   Diagnostics diags;
-  *out = compile_file(*path, *text, sets, choice, bodies, patterns, diags, o.coarsest_edge);
+  *out = compile_file(*path, *text, sets, choice, bodies, patterns, diags, o.finest_edge);
   diags.render(std::cerr);
   if (path_out) *path_out = *path;
   if (!out->schedule) {
@@ -234,7 +234,7 @@ int main(int argc, char** argv) {
     // A draft is meshed at 5 cm or coarser, unless the user names a resolution.
     const bool resolution_set = std::any_of(run_opts.sets.begin(), run_opts.sets.end(),
                                             [](const std::string& s) { return s.rfind("resolution=", 0) == 0; });
-    if (run_quality == "draft" && !resolution_set) run_opts.coarsest_edge = kDraftEdge;
+    if (run_quality == "draft" && !resolution_set) run_opts.finest_edge = kDraftEdge;
     int rc = load_and_compile(run_script, run_opts, bodies, patterns, &c, &path);
     if (rc != kExitOk) return rc;
     const sched::Schedule& s = *c.schedule;
@@ -363,9 +363,9 @@ int main(int argc, char** argv) {
           "drape: {} {} {:.1f} s ({:.1f} s simulated, {} substeps, {} vertices, {} triangles{})\n",
           s.style.empty() ? path : s.style, result.blew_up_at >= 0 ? "blew up and stopped after" : "draped in",
           result.wall_seconds, result.simulated_seconds, result.substeps, result.vertices, result.triangles,
-          run_opts.coarsest_edge > 0
+          run_opts.finest_edge > 0
               ? fmt::format("; a draft: the cloth meshed at {:.0f} cm or coarser, --quality normal for its folds",
-                            run_opts.coarsest_edge * 100)
+                            run_opts.finest_edge * 100)
               : std::string());
       std::cerr << fmt::format(
           "  strain max {:.1f}%{} mean {:.2f}%, penetrations {}, self-intersections {}, kinetic energy {:.2g} J\n",

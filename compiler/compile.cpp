@@ -1467,11 +1467,11 @@ void Compiler::declare_garment(const ast::GarmentDecl& g, Span span, const Sourc
   }
   // A draft is meshed no finer than the options say: a run's time goes
   // with the number of nodes, and a preview does without the finest folds.
-  if (opt_.coarsest_edge > 0) {
+  if (opt_.finest_edge > 0) {
     double asked = 0;
     for (const auto& p : spec->params)
       if (p.name == "resolution") asked = ps.args.count("resolution") ? ps.args["resolution"] : p.default_si;
-    if (asked > 0 && asked < opt_.coarsest_edge) ps.args["resolution"] = opt_.coarsest_edge;
+    if (asked > 0 && asked < opt_.finest_edge) ps.args["resolution"] = opt_.finest_edge;
   }
   std::string error;
   state->pattern = patterns_.make(ps, &error);

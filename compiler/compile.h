@@ -33,7 +33,7 @@ struct CompileOptions {
   // When above zero, every garment is meshed no finer than this edge
   // length (m), whatever its `resolution` says: `drape run --quality draft`
   // previews a style at 5 cm.
-  double coarsest_edge = 0.0;
+  double finest_edge = 0.0;
 };
 
 // Compiles `file` (parsed from `source`). Returns nullopt when there were
