@@ -13,7 +13,7 @@
 #
 #   scripts/acceptance.sh                        everything, default settings
 #   scripts/acceptance.sh --styles "lungi wrap_around" --bodies "default slim"
-#   scripts/acceptance.sh --quality draft --set resolution=5cm --timeout 300
+#   scripts/acceptance.sh --quality draft --timeout 300   (a draft: 5 cm)
 #   options: --quality Q, --set NAME=VALUE (repeatable), --timeout S (per run,
 #            default 3600), --styles "...", --bodies "..." (preset names or
 #            mesh files), -o DIR (reports and .glb files; default
