@@ -1,5 +1,5 @@
 // Small scenes shared by the solver tests: regular sheets and analytic
-// colliders (sphere, box, disc on a stand, cylinder).
+// colliders (sphere, box, disc on a stand, cylinder, plane).
 #pragma once
 #include <algorithm>
 #include <array>
@@ -99,6 +99,17 @@ class CylinderCollider : public Collider {
   }
   Eigen::Vector3d c_, a_;
   double r_;
+};
+
+// A plane through `p` with unit normal `n`, solid behind it (an incline).
+class PlaneCollider : public Collider {
+ public:
+  PlaneCollider(Eigen::Vector3d p, Eigen::Vector3d n) : p_(p), n_(n.normalized()) {}
+  double distance(const Eigen::Vector3d& q, Eigen::Vector3d* n) const override {
+    *n = n_;
+    return n_.dot(q - p_);
+  }
+  Eigen::Vector3d p_, n_;
 };
 
 // A flat disc (radius r, top at height `top`, thickness t) on a thin stand:

@@ -137,6 +137,41 @@ TEST(ClothSolver, StripHungOverABarStaysWithinItsStrainLimit) {
   EXPECT_LT(worst_late, 1.5 * m.strain_limit);
 }
 
+// Coulomb friction against the body: plain cotton (friction 0.5) laid on
+// an incline stays put below the angle whose tangent is 0.5 (26.6°) and
+// slides above it. A sheet over a shoulder slides down the arm for that
+// reason, not for want of friction: the default body's arms hang at 38°
+// from its sides, so the top of the arm slopes at 52°.
+double slide_down_incline(double degrees) {
+  const ClothMaterial m = to_material(*find_fabric("cotton_plain"));
+  const double th = degrees * M_PI / 180;
+  const Vector3d normal(-std::sin(th), std::cos(th), 0), up_slope(std::cos(th), std::sin(th), 0);
+  test::PlaneCollider plane(Vector3d(0, 1, 0), normal);
+  const Vector3d corner = Vector3d(0, 1, 0) + normal * 1.01 * m.thickness - 0.1 * up_slope - Vector3d(0, 0, 0.1);
+  const ClothMesh mesh = test::make_sheet(9, 9, 0.2, 0.2, corner, up_slope, Vector3d::UnitZ());
+  SolverOptions opt;
+  opt.ground = false;
+  ClothSolver s(mesh, m, opt);
+  s.add_collider(&plane);
+  const Vector3d before = s.positions()[40];
+  for (int f = 0; f < 120; ++f) s.step(1.0 / 60);
+  EXPECT_TRUE(test::all_finite(s.positions()));
+  return (before - s.positions()[40]).dot(up_slope);
+}
+
+TEST(ClothSolver, FrictionHoldsClothOnAnInclineBelowItsAngleAndNotAbove) {
+  for (double degrees : {10.0, 20.0, 24.0}) EXPECT_LT(std::abs(slide_down_incline(degrees)), 1e-4) << degrees << "°";
+  // Above it, the sheet slides ½ g (sin θ − μ cos θ) t² in two seconds
+  // (1.31 m at 30°, 5.10 m at 40°), less a little air drag.
+  for (double degrees : {30.0, 40.0}) {
+    const double th = degrees * M_PI / 180;
+    const double coulomb = 0.5 * 9.81 * (std::sin(th) - 0.5 * std::cos(th)) * 2.0 * 2.0;
+    const double slid = slide_down_incline(degrees);
+    EXPECT_LT(slid, coulomb) << degrees << "°";
+    EXPECT_GT(slid, 0.95 * coulomb) << degrees << "°";
+  }
+}
+
 TEST(ClothSolver, PinnedNodeFollowsItsPathAndReleasedNodeFalls) {
   Hanging h;
   const int corner = Hanging::n - 1;
