@@ -141,7 +141,7 @@ TEST(ClothSolver, StripHungOverABarStaysWithinItsStrainLimit) {
 // an incline stays put below the angle whose tangent is 0.5 (26.6°) and
 // slides above it. A sheet over a shoulder slides down the arm for that
 // reason, not for want of friction: the default body's arms hang at 38°
-// from its sides, so the top of the arm slopes at 52°.
+// from its sides, and the top of the arm slopes at 55–63° (docs/solver.md).
 double slide_down_incline(double degrees) {
   const ClothMaterial m = to_material(*find_fabric("cotton_plain"));
   const double th = degrees * M_PI / 180;
@@ -160,12 +160,14 @@ double slide_down_incline(double degrees) {
 }
 
 TEST(ClothSolver, FrictionHoldsClothOnAnInclineBelowItsAngleAndNotAbove) {
+  const double mu = to_material(*find_fabric("cotton_plain")).friction;
+  ASSERT_NEAR(std::atan(mu) * 180 / M_PI, 26.6, 0.1) << "the angles below are chosen round 26.6°";
   for (double degrees : {10.0, 20.0, 24.0}) EXPECT_LT(std::abs(slide_down_incline(degrees)), 1e-4) << degrees << "°";
   // Above it, the sheet slides ½ g (sin θ − μ cos θ) t² in two seconds
   // (1.31 m at 30°, 5.10 m at 40°), less a little air drag.
   for (double degrees : {30.0, 40.0}) {
     const double th = degrees * M_PI / 180;
-    const double coulomb = 0.5 * 9.81 * (std::sin(th) - 0.5 * std::cos(th)) * 2.0 * 2.0;
+    const double coulomb = 0.5 * 9.81 * (std::sin(th) - mu * std::cos(th)) * 2.0 * 2.0;
     const double slid = slide_down_incline(degrees);
     EXPECT_LT(slid, coulomb) << degrees << "°";
     EXPECT_GT(slid, 0.95 * coulomb) << degrees << "°";
