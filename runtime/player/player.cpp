@@ -366,8 +366,16 @@ bool Play(const sched::Schedule& schedule, const Collider& body, PatternSource& 
   auto last_progress = Clock::now();
   EtaEstimator eta;
   RunawayWatch runaway;
-  // DRAPE_TRACE=1 prints the solver's state after every frame (for profiling).
+  // DRAPE_TRACE=1 prints the solver's state after every frame (for profiling),
+  // and counts the crossing triangle pairs every DRAPE_TRACE_CROSSINGS-th
+  // frame (30 unless set: the count is costly, and a blow-up that starts
+  // and settles between two counts is easy to miss).
   const bool trace = std::getenv("DRAPE_TRACE") != nullptr;
+  const int crossings_every = [] {
+    const char* every = std::getenv("DRAPE_TRACE_CROSSINGS");
+    const int n = every ? std::atoi(every) : 0;
+    return n > 0 ? n : 30;
+  }();
   for (int k = 0; k < frames; ++k) {
     if (options.cancel && options.cancel->load()) {
       r.cancelled = true;
@@ -493,9 +501,8 @@ bool Play(const sched::Schedule& schedule, const Collider& body, PatternSource& 
     solver.step(t1 - t0);
     if (trace) {
       const SolverStats& st = solver.stats();
-      // Every 30th frame also counts crossings (costly).
       int crossings = -1;
-      if (k % 30 == 0) {
+      if (k % crossings_every == 0) {
         const auto pairs = self_intersecting_pairs(solver.positions(), tris);
         crossings = static_cast<int>(pairs.size());
         for (size_t q = 0; q < std::min<size_t>(pairs.size(), 6); ++q) {
