@@ -107,12 +107,13 @@ TEST(StyleProgress, TheLungiFoldsItsHemUpAboveTheKnee) {
   EXPECT_EQ(r.at("penetration").at("count").get<int>(), 0);
 }
 
-// The pleated dhoti does not meet the bar above yet (at draft its pleats
-// cross one another along the top edge, where they are tucked in at the
-// navel, and the cloth is stretched there: 320 crossing pairs, 26 %), but
-// what it does is held here: it completes, the waist is
-// wrapped and both knees are covered (its own `expect` lines), and no cloth
-// is in the body.
+// The pleated dhoti does not meet the bar above yet: at draft its wrap is
+// laid through the other end, which stands out in front, in the first half
+// second, and its pleats cross one another along the top edge where they
+// are tucked in at the navel (323 crossing pairs at the end, the cloth
+// stretched 26 % there). What it does is held here: it completes, the
+// waist is wrapped and both knees are covered (its own `expect` lines), and
+// no cloth is in the body.
 TEST(StyleProgress, ThePleatedDhotiWrapsTheWaistAndCoversBothKnees) {
   nlohmann::json r;
   completes_with_its_expectations("dhoti_pleated", "5cm", 3, &r);
