@@ -204,6 +204,7 @@ struct GarmentState {
     double u_low = 0, u_high = 0;  // pattern u where the band ends
     double v_top = 0;
     double opening = 0;  // angle of the opening at the front
+    Vec3 lean = Vec3::Zero();  // the centre's move (x, z) for each metre below the top edge
   };
   std::optional<RingBand> ring_band;
   // Nodes a wrap laid on round the band that nothing has moved since: a
@@ -1893,6 +1894,7 @@ void Compiler::place(const ast::Action& a, const Selection& subject, const Sourc
     // so that each row is the same length round and a wrap can lay the ends
     // on round it without stretching the lower rows.
     double rx = ring->ring_radius_x, rz = ring->ring_radius_z;
+    Vec3 lean = Vec3::Zero();  // the band's centre's move (x, z) for each metre down
     if (flare == 0) {
       const double depth = hi.y() - lo.y();
       for (const auto& name : body_->landmark_names()) {
@@ -1906,17 +1908,38 @@ void Compiler::place(const ast::Action& a, const Selection& subject, const Sourc
       // And clear of the legs where they stand wider than the hips (a wide
       // stance): widened until every row is outside the body, up to half
       // as wide again. Not for the feet: the hem may rest on them.
-      auto clear = [&](double sx, double sz) {
+      auto clear = [&](double sx, double sz, const Vec3& tilt) {
         for (double drop = 0; drop <= depth; drop += 0.05)
           for (int k = 0; k < 36; ++k) {
             const double th = 2 * std::numbers::pi * k / 36;
-            const Vec3 p = ring->ring_center + Vec3((sx + clearance * 0.5) * std::sin(th), -drop, (sz + clearance * 0.5) * std::cos(th));
+            const Vec3 p = ring->ring_center + tilt * drop +
+                           Vec3((sx + clearance * 0.5) * std::sin(th), -drop, (sz + clearance * 0.5) * std::cos(th));
             if (p.y() > 0.15 && body_->signed_distance(p, nullptr) < 0) return false;
           }
         return true;
       };
-      double grow = 1.0;
-      while (grow < 1.5 - 1e-9 && !clear(rx * grow, rz * grow)) grow += 0.02;
+      // The least growth (in steps of 2 %) that clears, below `below`.
+      auto least_grow = [&](const Vec3& tilt, double below) {
+        double grow = 1.0;
+        while (grow < below - 1e-9 && !clear(rx * grow, rz * grow, tilt)) grow += 0.02;
+        return grow;
+      };
+      double grow = least_grow(Vec3::Zero(), 1.5);
+      // Legs that stand behind the waist (or in front of it) are cleared by
+      // leaning the band back (or forward) with them, row by row from the
+      // top edge down, rather than by widening it all: the top stays round
+      // the waist. At most 20 cm a metre, where the cloth's upright threads
+      // are 2 % long.
+      if (grow > 1.0) {
+        for (double tz = -0.20; tz <= 0.20 + 1e-9; tz += 0.02) {
+          if (std::abs(tz) < 1e-9) continue;
+          const double g2 = least_grow(Vec3(0, 0, tz), grow);
+          if (g2 < grow - 1e-9 && clear(rx * g2, rz * g2, Vec3(0, 0, tz))) {
+            grow = g2;
+            lean = Vec3(0, 0, tz);
+          }
+        }
+      }
       rx *= grow;
       rz *= grow;
     }
@@ -1986,6 +2009,7 @@ void Compiler::place(const ast::Action& a, const Selection& subject, const Sourc
       rb.u_high = u0 + band;
       rb.v_top = lo.y();
       rb.opening = 2 * gap;
+      rb.lean = lean;
       g->ring_band = rb;
     }
     for (size_t i = 0; i < n; ++i) {
@@ -2018,6 +2042,7 @@ void Compiler::place(const ast::Action& a, const Selection& subject, const Sourc
         along_floor.y() = 0;
         Vec3 fell = e + along_floor.normalized() * (std::max(0.0, out) - hang);
         fell.y() = std::max(ground, e.y() - drop - hang);
+        fell += lean * drop;
         if (g->fallen.size() != n) {
           g->fallen.assign(n, Vec3::Zero());
           g->free_end.assign(n, 0);
@@ -2029,6 +2054,7 @@ void Compiler::place(const ast::Action& a, const Selection& subject, const Sourc
         p = ellipse_at(s, grow, nullptr);
       }
       p.y() -= drop;
+      p += lean * drop;
       pos[i] = p;
     }
     if (ring->ring_center.y() - (hi.y() - lo.y()) < 0.02) {
@@ -2178,6 +2204,7 @@ bool Compiler::lay_wrap(const ast::Action& a, const Selection& subject, GarmentS
   lay.start_angle = low ? rb.angle_low : rb.angle_high;
   lay.direction = low ? -1 : 1;
   lay.opening = rb.opening;
+  lay.lean = rb.lean;
   // Far enough apart that the layers never touch as they are laid, and
   // close enough to look wound, not coiled. The solver keeps cloth apart by
   // its thickness but at least 0.15 of the mean edge (a coarse mesh's edges

@@ -137,6 +137,7 @@ Vec3 LayPath::at(double laid, double distance, double drop, double swing) const 
     p = point(psi_at(front)) + dir * (distance - front);
   }
   p.y() -= drop;
+  p += lay_.lean * drop;
   return p;
 }
 

@@ -92,6 +92,10 @@ struct Lay {
   double opening = 0;  // angle (rad) of the band's opening: the first lap climbs one `gap` over it
   double gap = 0.01;   // m added to the radius per turn, so layers never meet
   double length = 0;   // m of cloth laid by the end of the track
+  // How far the ellipse's centre moves across and front to back (x, z) for
+  // each metre below the top edge: a band hung round legs that stand
+  // behind the waist leans back with them (zero on most bodies).
+  Vec3 lean = Vec3::Zero();
   // Per node (same order as the track's nodes): cloth distance from the
   // band's end along the rows, and depth below the top edge.
   std::vector<double> distance;

@@ -93,6 +93,7 @@ std::string to_text(const Schedule& s) {
       out += fmt::format("  lay {} m round {} radii {} x {} from {} deg {}, {} m a turn, opening {} deg\n", num(l.length),
                          vec(l.centre), num(l.rx), num(l.rz), num(l.start_angle * 180 / std::numbers::pi),
                          l.direction > 0 ? "on" : "back", num(l.gap), num(l.opening * 180 / std::numbers::pi));
+      if (l.lean.norm() > 0) out += fmt::format("    leaning {} for each metre down\n", vec(l.lean));
       double far = 0, deep = 0;
       for (double d : l.distance) far = std::max(far, d);
       for (double d : l.drop) deep = std::max(deep, d);
@@ -208,6 +209,7 @@ nlohmann::json to_json(const Schedule& s) {
                    {"start_angle", l.start_angle}, {"direction", l.direction}, {"opening", l.opening},
                    {"gap", l.gap},                 {"length", l.length},       {"distance", l.distance},
                    {"drop", l.drop}};
+      if (l.lean.norm() > 0) tj["lay"]["lean"] = vec_json(l.lean);
     }
     tj["source"] = source_json(t.source);
     j["tracks"].push_back(tj);
@@ -320,6 +322,7 @@ std::optional<Schedule> from_json(const nlohmann::json& j, std::string* error) {
         l.length = lj.at("length").get<double>();
         l.distance = lj.at("distance").get<std::vector<double>>();
         l.drop = lj.at("drop").get<std::vector<double>>();
+        if (lj.contains("lean")) l.lean = json_vec(lj.at("lean"));
         if (l.distance.size() != t.nodes.size() || l.drop.size() != t.nodes.size())
           throw std::runtime_error(fmt::format("track {}: its lay has {} distances and {} drops for {} nodes", t.id,
                                                l.distance.size(), l.drop.size(), t.nodes.size()));

@@ -101,6 +101,52 @@ TEST(Placement, AroundTheWaistTheClothStartsUnstretched) {
   EXPECT_EQ(holds, 2);
 }
 
+// Legs that stand behind the waist: the band round the waist leans back
+// with them, row by row, instead of widening until it clears them, so its
+// top stays as close round the waist as on a body that stands straight, and
+// a wrap laid on round it leans with it. The lean travels in the schedule's
+// text and its JSON.
+TEST(Placement, AroundTheWaistTheBandLeansBackWithLegsThatStandBehind) {
+  auto compile_on = [](double feet_back, sched::Schedule* out) {
+    SourceFile src("test.drape",
+                   "garment sari = rectangle(3 m, 0.9 m)\n"
+                   "place sari around waist leaving sari.end.left free\n"
+                   "wrap sari.end.left around waist turns 1\n");
+    Diagnostics diags;
+    ast::File tree = lang::Parse(src, diags);
+    testing::ToyBodies bodies;
+    bodies.body_.set_feet_back(feet_back);
+    testing::ToyPatterns patterns;
+    auto s = compiler::Compile(tree, src, bodies, patterns, {}, diags);
+    ASSERT_TRUE(s.has_value());
+    for (const auto& p : s->garments.front().initial_positions)
+      EXPECT_GT(bodies.body_.signed_distance(p, nullptr), 0.0) << "feet " << feet_back << " m back";
+    *out = *s;
+  };
+  sched::Schedule straight, back;
+  compile_on(0.0, &straight);
+  compile_on(0.15, &back);
+  const sched::Track* lay_straight = first_track(straight, "wrap");
+  const sched::Track* lay_back = first_track(back, "wrap");
+  ASSERT_TRUE(lay_straight && lay_straight->lay && lay_back && lay_back->lay);
+  EXPECT_EQ(lay_straight->lay->lean, Vec3::Zero());
+  EXPECT_LT(lay_back->lay->lean.z(), -0.05);
+  EXPECT_GE(lay_back->lay->lean.z(), -0.2);
+  EXPECT_NEAR(lay_back->lay->rx, lay_straight->lay->rx, 0.01);
+  EXPECT_NEAR(lay_back->lay->rz, lay_straight->lay->rz, 0.01);
+  // The laid cloth leans too: a node 0.8 m down lies behind the same node at the top.
+  const sched::LayPath path(*lay_back->lay);
+  EXPECT_NEAR((path.at(0.5, 0.2, 0.8) - path.at(0.5, 0.2, 0)).z(), 0.8 * lay_back->lay->lean.z(), 1e-9);
+  EXPECT_NE(sched::to_text(back).find("leaning (0.000, 0.000, "), std::string::npos);
+  EXPECT_EQ(sched::to_text(straight).find("leaning"), std::string::npos);
+  std::string error;
+  auto again = sched::from_json(sched::to_json(back), &error);
+  ASSERT_TRUE(again) << error;
+  const sched::Track* lay_again = first_track(*again, "wrap");
+  ASSERT_TRUE(lay_again && lay_again->lay);
+  EXPECT_EQ(lay_again->lay->lean, lay_back->lay->lean);
+}
+
 TEST(Placement, AFlatStartBesideAHangingArmStandsClearOfItAndStaysFlat) {
   // The toy's left hand hangs 0.445 m out from the middle; 20 cm out from
   // hip.left (0.15 m) the sheet would pass through the forearm.

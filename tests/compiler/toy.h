@@ -71,6 +71,11 @@ class ToyBody final : public BodyInfo {
     arm.chain_radius = {0.045, 0.045, 0.045};
     lm_["left_arm"] = arm;
   }
+  // Stands with its feet `back` behind its hips (legs slanting back from
+  // the hip joints, as a body scanned mid-stride or leaning forward does).
+  void set_feet_back(double back) {
+    for (int leg : {3, 4}) caps_[static_cast<size_t>(leg)].b.z() = -back;
+  }
   std::optional<Landmark> landmark(std::string_view name) const override {
     auto it = lm_.find(std::string(name));
     if (it == lm_.end()) return std::nullopt;
