@@ -146,13 +146,12 @@ TEST(StyleProgress, TheTogaCoversTheLeftShoulderChestAndBackAndLeavesTheRightArm
 }
 
 // The monk-style sari does not meet the bar above yet (its cloth starts to
-// cross itself as it is thrown up across the wrapped layers, and more where
-// the second pin spreads it over the shoulder: some 130 pairs at the end,
-// the cloth stretched 83 % at the left shoulder), but what it does is held
-// here: it completes, the waist is wrapped twice and the cloth brought up
-// over the left shoulder falls down the back (its own `expect` lines).
-// Before the pallu was pinned at the shoulder it was let go there and slid
-// off down the arm, 9.6 cm from the upper back.
+// cross itself as it is thrown up across the wrapped layers, some 30 pairs
+// at the end, and it is stretched 52 % at the left upper arm), but what it does is held here: it
+// completes, the waist is wrapped twice and the cloth brought up over the
+// left shoulder falls down the back (its own `expect` lines). Before the
+// pallu was pinned at the shoulder it was let go there and slid off down the
+// arm, 9.6 cm from the upper back.
 TEST(StyleProgress, TheMonkSariGoesOverTheLeftShoulderAndFallsDownTheBack) {
   nlohmann::json r;
   completes_with_its_expectations("sari_monk", "5cm", 3, &r);
