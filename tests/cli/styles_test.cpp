@@ -3,6 +3,7 @@
 // is fast enough too, at the style's own: it completes, its own `expect`
 // lines pass, no cloth triangles cross, no cloth vertex is deeper than the
 // thickness in the body, and no edge is stretched past the material's limit.
+// One also drapes on a real body from ../shared/bodies (skipped without it).
 //
 // Only the styles that drape are listed; the others are the open part of
 // issue 7 (see docs/gallery.md).
@@ -155,6 +156,31 @@ TEST(StyleProgress, TheTogaCoversTheLeftShoulderChestAndBackAndLeavesTheRightArm
 TEST(StyleProgress, TheMonkSariGoesOverTheLeftShoulderAndFallsDownTheBack) {
   nlohmann::json r;
   completes_with_its_expectations("sari_monk", "5cm", 3, &r);
+}
+
+// On a real body whose calves stand behind its waist (the Quaternius male,
+// from ../shared/bodies): the band round the waist leans back with the legs
+// instead of widening until it clears them, so the cloth is enough for the
+// wrap's turns, and the wrap-around wraps the waist twice and covers both
+// knees (its own `expect` lines; the run's crossings and strain are not
+// held here). Widened instead, 1.46 times, its 3.5 m went 1.3 turns round
+// and one layer was left somewhere round the waist.
+TEST(StyleOnARealBody, TheWrapAroundLeansWithTheQuaterniusMalesLegsAndWrapsHisWaistTwice) {
+  const std::string body = std::string(DRAPE_SOURCE_DIR) + "/../shared/bodies/Quaternius_Superhero_Male_FullBody_notex.glb";
+  if (!fs::exists(body)) GTEST_SKIP() << "no " << body;
+  const auto plan = drape::testing::drape("compile wrap_around --body " + body + " --emit schedule");
+  EXPECT_EQ(plan.code, 0) << plan.out;
+  EXPECT_NE(plan.out.find("leaning (0.000, 0.000, -"), std::string::npos) << plan.out;
+  EXPECT_EQ(plan.out.find("D0508"), std::string::npos) << plan.out;
+  int code = 0;
+  std::string out;
+  const nlohmann::json r = run_draft("wrap_around", " --body " + body, "drape_style_real_body_wrap_around", &code, &out);
+  EXPECT_EQ(code, 0) << out;
+  ASSERT_FALSE(r.is_null()) << "no report: " << out;
+  ASSERT_EQ(r.at("expectations").size(), 3u);
+  for (const auto& e : r.at("expectations"))
+    EXPECT_TRUE(e.at("passed").get<bool>()) << e.at("text").get<std::string>() << ": " << e.at("detail").get<std::string>();
+  EXPECT_EQ(r.at("penetration").at("count").get<int>(), 0);
 }
 
 }  // namespace
