@@ -1933,8 +1933,8 @@ void Compiler::place(const ast::Action& a, const Selection& subject, const Sourc
       if (grow > 1.0) {
         for (double tz = -0.20; tz <= 0.20 + 1e-9; tz += 0.02) {
           if (std::abs(tz) < 1e-9) continue;
-          const double g2 = least_grow(Vec3(0, 0, tz), grow);
-          if (g2 < grow - 1e-9 && clear(rx * g2, rz * g2, Vec3(0, 0, tz))) {
+          const double g2 = least_grow(Vec3(0, 0, tz), grow);  // below `grow` only if it clears
+          if (g2 < grow - 1e-9) {
             grow = g2;
             lean = Vec3(0, 0, tz);
           }
