@@ -13,15 +13,15 @@ ColouredOrder colour_constraints(const std::vector<std::array<int, K>>& sets, in
   int max_colour = -1;
   bool serial = false;
   for (size_t i = 0; i < sets.size(); ++i) {
-    std::array<std::uint64_t, kWords> taken{};
-    for (int p : sets[i]) {
-      if (p < 0) continue;
-      for (int w = 0; w < kWords; ++w) taken[static_cast<size_t>(w)] |= used[static_cast<size_t>(p)][static_cast<size_t>(w)];
-    }
+    // The lowest colour none of its particles has: a word of 64 colours at
+    // a time, the next only when that one is full (most constraints find
+    // theirs in the first).
     int c = -1;
     for (int w = 0; w < kWords && c < 0; ++w) {
-      const std::uint64_t free_bits = ~taken[static_cast<size_t>(w)];
-      if (free_bits != 0) c = w * 64 + __builtin_ctzll(free_bits);
+      std::uint64_t taken = 0;
+      for (int p : sets[i])
+        if (p >= 0) taken |= used[static_cast<size_t>(p)][static_cast<size_t>(w)];
+      if (const std::uint64_t free_bits = ~taken; free_bits != 0) c = w * 64 + __builtin_ctzll(free_bits);
     }
     if (c < 0) {
       serial = true;
