@@ -31,8 +31,15 @@ bool ray_hits(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double max_t, 
 
 }  // namespace
 
+std::string bearing_words(double deg) {
+  static const char* const kWords[] = {"front", "front left", "left", "back left",
+                                       "back",  "back right", "right", "front right"};
+  const double turned = std::fmod(std::fmod(deg, 360.0) + 360.0 + 22.5, 360.0);
+  return kWords[std::min(7, static_cast<int>(turned / 45.0))];
+}
+
 int min_layers_around(const sched::Expectation& e, const std::vector<Eigen::Vector3d>& positions,
-                      const std::vector<std::array<int, 3>>& triangles, double step_deg) {
+                      const std::vector<std::array<int, 3>>& triangles, double step_deg, double* fewest_at_deg) {
   const Eigen::Vector3d c = e.target.ring_center;
   // The waistband: heights from the ring's down to kWrapsBand under it.
   // (Counted at the ring's height alone, a band placed with its top edge
@@ -67,7 +74,10 @@ int min_layers_around(const sched::Expectation& e, const std::vector<Eigen::Vect
       }
       most = std::max(most, hits);
     }
-    fewest = std::min(fewest, most);
+    if (most < fewest) {
+      fewest = most;
+      if (fewest_at_deg) *fewest_at_deg = deg;
+    }
   }
   return fewest == std::numeric_limits<int>::max() ? 0 : fewest;
 }
@@ -125,10 +135,14 @@ ExpectationResult evaluate_expectation(const sched::Expectation& e, const std::v
       break;
     }
     case K::Wraps: {
-      int layers = min_layers_around(e, positions, triangles);
+      double fewest_at = 0.0;
+      int layers = min_layers_around(e, positions, triangles, 10, &fewest_at);
       r.passed = layers >= e.at_least;
       r.detail = fmt::format("at least {} layer{} all round {} (needs {})", layers, layers == 1 ? "" : "s", e.landmark,
                              e.at_least);
+      if (!r.passed)
+        r.detail += fmt::format(": {} at the {} ({:.0f}° round from the front)", layers, bearing_words(fewest_at),
+                                fewest_at);
       break;
     }
     case K::Above:

@@ -471,7 +471,20 @@ TEST(Expectations, WrapsCountsTheWaistbandJustUnderTheRing) {
   EXPECT_EQ(min_layers_around(e, pos, tris), 0);
   // Open at the front (the canonical start's opening, 15% of the way round).
   band_round(-0.01, 0.85 * 2 * M_PI, &pos, &tris);
-  EXPECT_EQ(min_layers_around(e, pos, tris), 0);
+  double bare_at = -1.0;
+  EXPECT_EQ(min_layers_around(e, pos, tris, 10, &bare_at), 0);
+  EXPECT_EQ(bearing_words(bare_at), "front") << bare_at << "°";
+}
+
+TEST(Expectations, ABearingIsNamedAsTheWearerSeesIt) {
+  EXPECT_EQ(bearing_words(0), "front");
+  EXPECT_EQ(bearing_words(350), "front");
+  EXPECT_EQ(bearing_words(90), "left");
+  EXPECT_EQ(bearing_words(135), "back left");
+  EXPECT_EQ(bearing_words(180), "back");
+  EXPECT_EQ(bearing_words(270), "right");
+  EXPECT_EQ(bearing_words(-45), "front right");
+  EXPECT_EQ(bearing_words(400), "front left");
 }
 
 // A 60 cm cloth laid on round a vertical axis as a wrap lays it: every
