@@ -518,11 +518,12 @@ bool Play(const sched::Schedule& schedule, const Collider& body, PatternSource& 
       const auto& ph = st.seconds;
       std::fprintf(stderr,
                    "trace t=%.3f wall=%.2f substeps=%d builds=%lld pairs=%d ee=%d active=%d strain=%.3f crossings=%d "
-                   "| s: predict %.1f stretch %.1f bend %.1f tether %.1f limit %.1f contact %.1f self %.1f search %.1f\n",
+                   "stray=%d | s: predict %.1f stretch %.1f bend %.1f tether %.1f limit %.1f contact %.1f self %.1f search %.1f "
+                   "untangle %.1f\n",
                    t1, std::chrono::duration<double>(Clock::now() - wall_start).count(), st.last_substeps,
                    st.collision_builds, st.self_contact_pairs, st.edge_edge_pairs, st.active_self_contacts,
-                   st.max_strain_before_limit, crossings, ph.predict, ph.stretch, ph.bending, ph.tethers,
-                   ph.strain_limit, ph.contact, ph.self_contact, ph.self_search);
+                   st.max_strain_before_limit, crossings, st.stray_vertices, ph.predict, ph.stretch, ph.bending,
+                   ph.tethers, ph.strain_limit, ph.contact, ph.self_contact, ph.self_search, ph.untangle);
     }
     record(t1);
     r.simulated_seconds = t1;

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <memory>
 #include <numeric>
 
 #include <Eigen/Core>
@@ -55,6 +56,7 @@ constexpr int kGrainStrainLimit = 1024;
 constexpr int kSettlePasses = 8;
 // Inverse-mass scale, in the self-contact pass, of a vertex touching a collider.
 constexpr double kSupportedMassScale = 0.01;
+constexpr int kTangleLookEvery = 4;
 
 // Adds the wall time since the last lap to a phase's total.
 class PhaseClock {
@@ -111,6 +113,12 @@ struct ClothSolver::Impl {
   double time = 0.0;        // simulated time at the start of the current step
   double search_time = 0.0;  // simulated time of the last search
   bool searched = false;
+  // Where the cloth has passed through itself (untangle.h), looked for at
+  // the start of every step while the last look found a crossing, and every
+  // kTangleLookEvery-th step while it did not.
+  std::unique_ptr<TangleFinder> tangle_finder;
+  long long tangle_look = 0;
+  bool tangled = false;
   std::vector<Vec3> normal;  // unit vertex normals, refreshed each step (for air drag)
   std::vector<double> mass, inv_mass;
   std::vector<double> contact_inv_mass;  // inv_mass, scaled down where a collider supports the vertex
@@ -872,6 +880,26 @@ void ClothSolver::step(double dt) {
     clock.lap(&s.stats.seconds.self_search);
     return valid;
   };
+
+  // Untangling: a crossing found at the start of the step is undone from
+  // this step's search on (the pairs that would hold it are left out, and
+  // the stray rim is pushed back through); a search is made at once when
+  // what is tangled changed.
+  if (s.opt.self_collision && s.opt.untangle && (s.tangled || s.tangle_look % kTangleLookEvery == 0)) {
+    PhaseClock clock;
+    if (!s.tangle_finder) s.tangle_finder = std::make_unique<TangleFinder>(s.mesh.triangles, nv);
+    Tangles found = s.tangle_finder->find(s.x, s.inv_mass);
+    const bool was = s.tangled;
+    s.tangled = !found.empty();
+    s.stats.stray_vertices = found.stray_vertices;
+    s.stats.crossing_pairs = found.crossing_pairs;
+    if (s.tangled || was) {
+      s.self.set_tangles(std::move(found));
+      s.searched = false;
+    }
+    clock.lap(&s.stats.seconds.untangle);
+  }
+  ++s.tangle_look;
 
   for (int k = 0; k < n; ++k) {
     if (s.opt.self_collision && (!s.searched || !still_valid(k * h))) search(k * h);

@@ -64,6 +64,10 @@ struct SolverOptions {
   // edges of the cloth's free boundary, and for its sharp creases.
   bool edge_edge_at_boundary = true;
   bool edge_edge_at_creases = true;
+  // Where the cloth has passed through itself, the part that went through
+  // is brought back (runtime/solver/untangle.h). Off: in the draped styles
+  // it blew the monk sari up (docs/solver.md, "Untangling").
+  bool untangle = false;
 };
 
 struct SolverStats {
@@ -77,11 +81,13 @@ struct SolverStats {
   int active_self_contacts = 0;       // pairs touching at the last substep
   double max_strain_before_limit = 0.0;  // worst edge strain the clamp corrected in the last step
   int colours = 0;                    // colours of stretch + bending + strain-limit constraints
+  int crossing_pairs = 0;             // triangle pairs through each other at the last look (untangle.h)
+  int stray_vertices = 0;             // vertices on the wrong side of a layer then
   // Wall time spent in each part of the work so far (seconds): where the
   // time goes, for benchmarks and DRAPE_TRACE.
   struct Phases {
     double predict = 0, stretch = 0, bending = 0, tethers = 0, strain_limit = 0, contact = 0,
-           self_contact = 0, self_search = 0;
+           self_contact = 0, self_search = 0, untangle = 0;
   } seconds;
 };
 

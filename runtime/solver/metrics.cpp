@@ -43,8 +43,6 @@ StrainStats edge_strain_stats(const std::vector<Eigen::Vector2d>& rest_uv, const
   return s;
 }
 
-namespace {
-
 // Segment pq crosses triangle abc (touching its boundary counts), for a
 // segment that passes through the triangle's plane. Both ends within 1e-9 of
 // the triangle's size of that plane are a segment lying in it, which is not
@@ -58,7 +56,7 @@ namespace {
 // the ends' signed distances to the plane say where the segment meets it,
 // and that point is inside the triangle when it is on the inner side of
 // each edge (within the same 1e-9 of the triangle's size).
-bool segment_crosses(const Vec3& p, const Vec3& q, const Vec3& a, const Vec3& b, const Vec3& c) {
+bool segment_crosses_triangle(const Vec3& p, const Vec3& q, const Vec3& a, const Vec3& b, const Vec3& c) {
   const Vec3 n_raw = (b - a).cross(c - a);
   const double n_len = n_raw.norm();
   const double size = std::max({(b - a).norm(), (c - b).norm(), (a - c).norm()});
@@ -77,13 +75,11 @@ bool segment_crosses(const Vec3& p, const Vec3& q, const Vec3& a, const Vec3& b,
   return in_ab >= -eps && in_bc >= -eps && in_ca >= -eps;
 }
 
-}  // namespace
-
 bool triangles_intersect(const Vec3& a0, const Vec3& a1, const Vec3& a2, const Vec3& b0, const Vec3& b1,
                          const Vec3& b2) {
-  return segment_crosses(a0, a1, b0, b1, b2) || segment_crosses(a1, a2, b0, b1, b2) ||
-         segment_crosses(a2, a0, b0, b1, b2) || segment_crosses(b0, b1, a0, a1, a2) ||
-         segment_crosses(b1, b2, a0, a1, a2) || segment_crosses(b2, b0, a0, a1, a2);
+  return segment_crosses_triangle(a0, a1, b0, b1, b2) || segment_crosses_triangle(a1, a2, b0, b1, b2) ||
+         segment_crosses_triangle(a2, a0, b0, b1, b2) || segment_crosses_triangle(b0, b1, a0, a1, a2) ||
+         segment_crosses_triangle(b1, b2, a0, a1, a2) || segment_crosses_triangle(b2, b0, a0, a1, a2);
 }
 
 int count_self_intersections(const std::vector<Vec3>& positions, const std::vector<std::array<int, 3>>& triangles) {

@@ -34,6 +34,11 @@ int count_self_intersections(const std::vector<Eigen::Vector3d>& positions,
 std::vector<std::pair<int, int>> self_intersecting_pairs(const std::vector<Eigen::Vector3d>& positions,
                                                          const std::vector<std::array<int, 3>>& triangles);
 
+// Whether segment pq passes through triangle abc (the test above: touching
+// its boundary counts, lying in its plane does not).
+bool segment_crosses_triangle(const Eigen::Vector3d& p, const Eigen::Vector3d& q, const Eigen::Vector3d& a,
+                              const Eigen::Vector3d& b, const Eigen::Vector3d& c);
+
 // Whether triangles (a0, a1, a2) and (b0, b1, b2) intersect (the test above).
 bool triangles_intersect(const Eigen::Vector3d& a0, const Eigen::Vector3d& a1, const Eigen::Vector3d& a2,
                          const Eigen::Vector3d& b0, const Eigen::Vector3d& b1, const Eigen::Vector3d& b2);

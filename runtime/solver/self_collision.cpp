@@ -48,6 +48,11 @@ inline Eigen::Vector3d unit_or_zero(const Eigen::Vector3d& v) {
 constexpr double kMaxCellsPerBox = 4096.0;
 constexpr size_t kMaxPairsPerVertex = 48;
 constexpr size_t kMaxPairsPerEdge = 16;
+// A pair's push moves no vertex further than this many times the overlap it
+// undoes (project() says why). 1 and 2 both stopped the toga's flings; with
+// 1 the tucked-back dhoti at 5 cm left its waist bare at the front, a
+// result that flips with any change there (docs/solver.md).
+constexpr double kMostPushPerOverlap = 2.0;
 // Patches (SelfCollision::build_patches): how many triangles each is grown
 // to, and how far from one axis the normals of a piece of cloth may turn for
 // it to count as smooth (below 90°: a piece whose normals all stay within
@@ -679,6 +684,9 @@ void SelfCollision::build(const std::vector<Vec3>& x, const std::vector<Vec3>& x
       kGrainVertexQuery);
   for (int c = 0; c < chunks; ++c) contacts_.insert(contacts_.end(), per_thread_[static_cast<size_t>(c)].begin(),
                                                    per_thread_[static_cast<size_t>(c)].end());
+  // A stray part's pairs with the layer it went through hold it there.
+  if (!tangles_.empty())
+    std::erase_if(contacts_, [&](const VertexTriangleContact& c) { return tangles_.holds(c.vertex, c.triangle); });
 
   // Each feature edge against the edges of its patch's edge partners (a
   // feature edge against another only from the lower-numbered one): pairs
@@ -862,6 +870,12 @@ void SelfCollision::build(const std::vector<Vec3>& x, const std::vector<Vec3>& x
     }
   }, 256);
   for (const auto& part : per_thread_edges_) edge_contacts_.insert(edge_contacts_.end(), part.begin(), part.end());
+  if (!tangles_.empty())
+    std::erase_if(edge_contacts_, [&](const EdgeEdgeContact& c) {
+      const auto& ea = edges_[static_cast<size_t>(c.edge_a)];
+      const auto& eb = edges_[static_cast<size_t>(c.edge_b)];
+      return tangles_.holds_edges(ea[0], ea[1], eb[0], eb[1]);
+    });
 
   // Colour the pairs: a colour's pairs share no vertex.
   // Vertex–triangle pairs first, then edge–edge ones.
@@ -895,12 +909,52 @@ bool SelfCollision::valid(const std::vector<Vec3>& x, const Vec3& frame_offset, 
   return std::all_of(ok.begin(), ok.end(), [](char c) { return c != 0; });
 }
 
+// A stray vertex is pushed to the side of the crossed triangle's plane that
+// its edge's other end is on, a thickness clear, by at most `max_push` a
+// pass: along the plane's normal, not to the closest point, since it may lie
+// beyond the triangle's edges while its edge passes through the face. Few
+// pairs (a crossing's rim): one after another, before the coloured pairs,
+// which then settle the layers round them.
+int SelfCollision::project_way_back(std::vector<Vec3>& x, const std::vector<double>& inv_mass,
+                                    const std::vector<std::array<int, 3>>& triangles, double thickness,
+                                    double max_push) const {
+  int pushed = 0;
+  for (const auto& w : tangles_.way_back) {
+    const auto& tri = triangles[static_cast<size_t>(w.triangle)];
+    Vec3& p = x[static_cast<size_t>(w.vertex)];
+    Vec3& a = x[static_cast<size_t>(tri[0])];
+    Vec3& b = x[static_cast<size_t>(tri[1])];
+    Vec3& c = x[static_cast<size_t>(tri[2])];
+    const Vec3 n_raw = (b - a).cross(c - a);
+    const double n_len = n_raw.norm();
+    if (!(n_len > 1e-18)) continue;
+    const Vec3 n = w.side * n_raw / n_len;
+    double value = (p - a).dot(n) - thickness;
+    if (value >= 0.0) continue;
+    value = std::max(value, -max_push);
+    const Eigen::Vector3d bary = closest_point_barycentric(p, a, b, c);
+    const double wp = inv_mass[static_cast<size_t>(w.vertex)];
+    const double w0 = inv_mass[static_cast<size_t>(tri[0])], w1 = inv_mass[static_cast<size_t>(tri[1])],
+                 w2 = inv_mass[static_cast<size_t>(tri[2])];
+    const double wsum = wp + bary[0] * bary[0] * w0 + bary[1] * bary[1] * w1 + bary[2] * bary[2] * w2;
+    if (wsum <= 0.0) continue;
+    const Vec3 impulse = n * (-value / wsum);
+    p += wp * impulse;
+    a -= (bary[0] * w0) * impulse;
+    b -= (bary[1] * w1) * impulse;
+    c -= (bary[2] * w2) * impulse;
+    ++pushed;
+  }
+  return pushed;
+}
+
 int SelfCollision::project(std::vector<Vec3>& x, const std::vector<Vec3>& x_prev,
                            const std::vector<double>& inv_mass,
                            const std::vector<std::array<int, 3>>& triangles, double thickness, double mu,
                            double max_push, ThreadPool& pool) {
-  if (contacts_.empty() && edge_contacts_.empty()) return 0;
-  std::atomic<int> active{0};
+  const int stray = project_way_back(x, inv_mass, triangles, thickness, max_push);
+  if (contacts_.empty() && edge_contacts_.empty()) return stray;
+  std::atomic<int> active{stray};
   const int vertex_pairs = static_cast<int>(contacts_.size());
   // An edge–edge pair: the closest points of the two edges' interiors are
   // pushed apart along the edges' common normal, to the side they were
@@ -933,10 +987,14 @@ int SelfCollision::project(std::vector<Vec3>& x, const std::vector<Vec3>& x_prev
     const double wc = inv_mass[static_cast<size_t>(eb[0])], wd = inv_mass[static_cast<size_t>(eb[1])];
     const double wsum = (1 - s) * (1 - s) * wa + s * s * wb + (1 - t) * (1 - t) * wc + t * t * wd;
     if (wsum <= 0.0) return false;
+    // No vertex moves further than twice the overlap undone (see below).
+    const double most = std::max({(1 - s) * wa, s * wb, (1 - t) * wc, t * wd}) / wsum;
+    const double scale = most > kMostPushPerOverlap ? kMostPushPerOverlap / most : 1.0;
     Vec3 impulse = n * (-value / wsum);
     const Vec3 rel = ((1 - s) * (a - x_prev[static_cast<size_t>(ea[0])]) + s * (b - x_prev[static_cast<size_t>(ea[1])])) -
                      ((1 - t) * (cc - x_prev[static_cast<size_t>(eb[0])]) + t * (d - x_prev[static_cast<size_t>(eb[1])]));
     impulse += friction_correction(rel - rel.dot(n) * n, -value, mu) / wsum;
+    impulse *= scale;
     a += ((1 - s) * wa) * impulse;
     b += (s * wb) * impulse;
     cc -= ((1 - t) * wc) * impulse;
@@ -1002,6 +1060,18 @@ int SelfCollision::project(std::vector<Vec3>& x, const std::vector<Vec3>& x_prev
                  w2 = inv_mass[static_cast<size_t>(tri[2])];
     const double wsum = wp + bary[0] * bary[0] * w0 + bary[1] * bary[1] * w1 + bary[2] * bary[2] * w2;
     if (wsum <= 0.0) return false;
+    // No vertex moves further than twice the overlap undone. Between free
+    // vertices none would: each moves its weight's share of it. But where
+    // the vertex and two corners are held (pinned, or resting on the body),
+    // the closest point can only move with the free corner, by its
+    // barycentric weight: a push through a weight of 0.01 would move that
+    // corner a hundred times the overlap, and a vertex flung that far in one
+    // substep (the toga's fold flung one 68 m) sets the next steps'
+    // substeps and searches, and tangles the cloth it lands in. The rest of
+    // the overlap is left to the next substeps, and to the hands that hold
+    // the rest of the triangle.
+    const double most = std::max({wp, bary[0] * w0, bary[1] * w1, bary[2] * w2}) / wsum;
+    const double scale = most > kMostPushPerOverlap ? kMostPushPerOverlap / most : 1.0;
     Vec3 impulse = dir * (-value / wsum);
     // Friction against the relative tangential motion in this substep.
     const Vec3 rel = (p - x_prev[static_cast<size_t>(c.vertex)]) -
@@ -1010,6 +1080,7 @@ int SelfCollision::project(std::vector<Vec3>& x, const std::vector<Vec3>& x_prev
                       bary[2] * (cc - x_prev[static_cast<size_t>(tri[2])]));
     const Vec3 tangential = rel - rel.dot(dir) * dir;
     impulse += friction_correction(tangential, -value, mu) / wsum;
+    impulse *= scale;
     p += wp * impulse;
     a -= (bary[0] * w0) * impulse;
     bb -= (bary[1] * w1) * impulse;

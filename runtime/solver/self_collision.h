@@ -21,12 +21,14 @@
 // all along (self_collision.cpp says why).
 #pragma once
 #include <array>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
 
 #include "runtime/solver/coloring.h"
 #include "runtime/solver/thread_pool.h"
+#include "runtime/solver/untangle.h"
 
 namespace drape::runtime {
 
@@ -72,6 +74,13 @@ class SelfCollision {
               const std::vector<double>& inv_mass, const std::vector<std::array<int, 3>>& triangles,
               double thickness, double mu, double max_push, ThreadPool& pool);
 
+  // Where the cloth has passed through itself (untangle.h): from the next
+  // build() on, the pairs that would hold a stray part on the wrong side of
+  // its layer are left out, and from the next project() on, each piercing
+  // edge's stray end is pushed back through the triangle it crosses.
+  void set_tangles(Tangles tangles) { tangles_ = std::move(tangles); }
+  const Tangles& tangles() const { return tangles_; }
+
   // Which edges get edge–edge pairs, from the next build() on: those of the
   // cloth's free boundary, and its sharp creases (both on by default).
   void set_edge_edge(bool at_boundary, bool at_creases) {
@@ -103,6 +112,7 @@ class SelfCollision {
   std::vector<std::array<double, 2>> triangle_sizes_;  // swept box extent, triangle extent
   std::vector<VertexTriangleContact> contacts_;
   ColouredOrder colours_;
+  Tangles tangles_;
   // The cloth is cut once into patches of neighbouring triangles
   // (build_patches()); a search tests a vertex only against the triangles
   // of the patches its box reaches, and not at all against a patch that
@@ -118,6 +128,8 @@ class SelfCollision {
     Eigen::Vector3d axis = Eigen::Vector3d::Zero();  // of its normal cone
     double half_angle = 0.0;                         // radians; π where no cone bounds it
   };
+  int project_way_back(std::vector<Eigen::Vector3d>& x, const std::vector<double>& inv_mass,
+                       const std::vector<std::array<int, 3>>& triangles, double thickness, double max_push) const;
   void build_patches(const std::vector<std::array<int, 3>>& triangles, int num_vertices);
   std::vector<int> patch_offsets_, patch_triangles_;  // each patch's triangles (CSR)
   std::vector<int> vertex_patch_;                     // the patch that owns each vertex (−1: none)

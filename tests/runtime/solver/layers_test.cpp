@@ -21,19 +21,6 @@ namespace {
 
 using Eigen::Vector3d;
 
-ClothMaterial cotton() {
-  ClothMaterial m;
-  m.density = 0.12;
-  m.stretch_warp = 3.0e4;
-  m.stretch_weft = 2.0e4;
-  m.shear = 1.5e3;
-  m.bending = 1.2e-5;
-  m.strain_limit = 0.04;
-  m.friction = 0.5;
-  m.thickness = 0.002;
-  return m;
-}
-
 // Appends `piece` to `all` (indices shifted).
 void append(ClothMesh* all, const ClothMesh& piece) {
   const int base = static_cast<int>(all->positions.size());
@@ -66,7 +53,7 @@ TEST(Layers, FiveLayerStackPressedTogetherStaysInOrder) {
   ASSERT_EQ(count_self_intersections(mesh.positions, mesh.triangles), 0);
   Plate plate;
   plate.y = 0.01 + gap * layers + 0.01;
-  ClothSolver s(mesh, cotton(), SolverOptions{});
+  ClothSolver s(mesh, test::cotton(), SolverOptions{});
   s.add_collider(&plate);
   // Press the plate down to 2.2 cm above the ground over one second (five
   // layers, each kept a self-contact thickness (4.7 mm here) from the next,
@@ -123,7 +110,7 @@ TEST(Layers, ThreeTurnWrapPulledTightHasNoCrossings) {
   ASSERT_EQ(count_self_intersections(mesh.positions, mesh.triangles), 0);
   SolverOptions opt;
   opt.ground = false;
-  ClothSolver s(mesh, cotton(), opt);
+  ClothSolver s(mesh, test::cotton(), opt);
   s.add_collider(&cylinder);
   for (int j = 0; j < nv; ++j) {
     const int inner = j * nu;
@@ -505,7 +492,7 @@ TEST(Layers, AStripDroppedAcrossAnotherStaysOnTopWhereOnlyTheirEdgesMeet) {
     for (auto& p : strips.mesh.positions) p.y() += 0.2;
     SolverOptions opt;
     opt.edge_edge_at_boundary = opt.edge_edge_at_creases = edge_edge;
-    ClothSolver s(strips.mesh, cotton(), opt);
+    ClothSolver s(strips.mesh, test::cotton(), opt);
     // A's ends: the first and last vertex of each of its two rows.
     for (int node : {0, 5, 6, 11})
       s.attach(node, strips.mesh.positions[static_cast<size_t>(node)], strips.mesh.positions[static_cast<size_t>(node)], 1.0);
@@ -530,6 +517,47 @@ TEST(Layers, AStripDroppedAcrossAnotherStaysOnTopWhereOnlyTheirEdgesMeet) {
       EXPECT_LT(b_mid, a_mid - 0.05) << "without edge–edge pairs B should have fallen through A";
     }
   }
+}
+
+}  // namespace
+}  // namespace drape::runtime
+
+namespace drape::runtime {
+namespace {
+
+// A push between a held vertex and a triangle held at two corners moves the
+// free corner no further than twice the overlap: the closest point lies
+// near the held edge (the free corner's barycentric weight 0.01), so
+// undoing the 2 mm overlap at once would move that corner 0.2 m. Such a fling (the
+// toga's fold flung a vertex 68 m in one substep) set the substeps of the
+// steps after it and tangled the cloth where it landed.
+TEST(SelfContactProjection, AHeldVertexMovesAFreeCornerNoFurtherThanTwiceTheOverlap) {
+  const double thickness = 0.003, height = 0.001;
+  // Triangle 0: (0, 1, 2) in the plane y = 0; vertex 3 (of a small
+  // triangle of its own, far from the first's edges) over the point of
+  // barycentric weights (0.495, 0.495, 0.01), 1 mm above the plane.
+  std::vector<Eigen::Vector3d> x{{0, 0, 0}, {0.1, 0, 0}, {0, 0, 0.1}};
+  const Eigen::Vector3d over = 0.495 * x[0] + 0.495 * x[1] + 0.01 * x[2];
+  x.push_back(over + Eigen::Vector3d(0, height, 0));
+  x.push_back(x[3] + Eigen::Vector3d(0.05, 0.03, 0.0));
+  x.push_back(x[3] + Eigen::Vector3d(0.0, 0.03, -0.05));
+  const std::vector<std::array<int, 3>> tris{{0, 1, 2}, {3, 4, 5}};
+  ThreadPool pool(1);
+  SelfCollision pairs;
+  pairs.build(x, x, tris, 0.001, thickness, pool);
+  bool listed = false;
+  for (const auto& c : pairs.contacts()) listed = listed || (c.vertex == 3 && c.triangle == 0);
+  ASSERT_TRUE(listed);
+  // The vertex and corners 0 and 1 held (a hand's), corner 2 and the rest free.
+  const std::vector<double> inv_mass{0.0, 0.0, 1.0, 0.0, 1.0, 1.0};
+  std::vector<Eigen::Vector3d> moved = x;
+  EXPECT_GT(pairs.project(moved, x, inv_mass, tris, thickness, 0.0, 1.0, pool), 0);
+  const Eigen::Vector3d step = moved[2] - x[2];
+  const double overlap = thickness - height;
+  EXPECT_LT(step.y(), 0.0) << "the free corner is pushed away from the vertex";
+  EXPECT_LE(step.norm(), 2.0 * overlap * (1.0 + 1e-9));
+  EXPECT_GE(step.norm(), overlap);
+  for (int held : {0, 1, 3}) EXPECT_EQ(moved[static_cast<size_t>(held)], x[static_cast<size_t>(held)]);
 }
 
 }  // namespace

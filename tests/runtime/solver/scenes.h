@@ -138,6 +138,20 @@ class DiscCollider : public Collider {
   double r_, top_, t_;
 };
 
+// A light cotton, the solver tests' usual cloth.
+inline ClothMaterial cotton() {
+  ClothMaterial m;
+  m.density = 0.12;
+  m.stretch_warp = 3.0e4;
+  m.stretch_weft = 2.0e4;
+  m.shear = 1.5e3;
+  m.bending = 1.2e-5;
+  m.strain_limit = 0.04;
+  m.friction = 0.5;
+  m.thickness = 0.002;
+  return m;
+}
+
 inline bool all_finite(const std::vector<Eigen::Vector3d>& v) {
   return std::all_of(v.begin(), v.end(), [](const Eigen::Vector3d& p) { return p.allFinite(); });
 }

@@ -16,19 +16,6 @@ namespace {
 
 using Eigen::Vector3d;
 
-ClothMaterial cotton() {
-  ClothMaterial m;
-  m.density = 0.12;
-  m.stretch_warp = 3.0e4;
-  m.stretch_weft = 2.0e4;
-  m.shear = 1.5e3;
-  m.bending = 1.2e-5;
-  m.strain_limit = 0.04;
-  m.friction = 0.5;
-  m.thickness = 0.002;
-  return m;
-}
-
 // Total mechanical energy without the elastic part: ½ m v² + m g y.
 double energy(const ClothSolver& s, const std::vector<double>& masses, double g) {
   double e = s.kinetic_energy();
@@ -38,11 +25,11 @@ double energy(const ClothSolver& s, const std::vector<double>& masses, double g)
 
 // A 0.5 m sheet, 16 × 16 nodes, hanging from two corners of one edge.
 struct Hanging {
-  explicit Hanging(SolverOptions opt = {}, double damping = cotton().damping) {
+  explicit Hanging(SolverOptions opt = {}, double damping = test::cotton().damping) {
     mesh = test::make_sheet(n, n, 0.5, 0.5, Vector3d(-0.25, 1.0, 0.0), Vector3d::UnitX(), Vector3d::UnitZ());
     opt.ground = false;
-    masses = lumped_masses(mesh.rest_uv, mesh.triangles, cotton().density);
-    ClothMaterial mat = cotton();
+    masses = lumped_masses(mesh.rest_uv, mesh.triangles, test::cotton().density);
+    ClothMaterial mat = test::cotton();
     mat.damping = damping;
     solver = std::make_unique<ClothSolver>(mesh, mat, opt);
     const auto& p = solver->positions();
@@ -78,7 +65,7 @@ TEST(ClothSolver, HangingSheetSettlesWithinStrainLimit) {
   for (int f = 0; f < 150; ++f) h.solver->step(1.0 / 60);
   ASSERT_TRUE(test::all_finite(h.solver->positions()));
   const StrainStats st = edge_strain_stats(h.mesh.rest_uv, h.solver->positions(), h.mesh.triangles);
-  EXPECT_LE(st.max, cotton().strain_limit * 1.02) << "mean " << st.mean;
+  EXPECT_LE(st.max, test::cotton().strain_limit * 1.02) << "mean " << st.mean;
   EXPECT_GT(st.max, 0.0);
   // It hangs: the far edge is below the pinned one by most of the sheet's depth.
   EXPECT_LT(h.solver->positions().back().y(), 1.0 - 0.4);
@@ -97,7 +84,7 @@ TEST(ClothSolver, ClothIsTetheredOnlyToPinsOfItsOwnPiece) {
   for (const auto& t : loose.triangles) mesh.triangles.push_back({t[0] + first_loose, t[1] + first_loose, t[2] + first_loose});
   SolverOptions opt;
   opt.ground_height = -10.0;
-  ClothSolver s(mesh, cotton(), opt);
+  ClothSolver s(mesh, test::cotton(), opt);
   for (int corner : {0, 5}) s.attach(corner, mesh.positions[static_cast<size_t>(corner)], mesh.positions[static_cast<size_t>(corner)], 1.0);
   for (int f = 0; f < 30; ++f) s.step(1.0 / 60);
   ASSERT_TRUE(test::all_finite(s.positions()));
@@ -223,12 +210,12 @@ TEST(ClothSolver, SheetDroppedOnSphereComesToRestOnIt) {
   const double radius = 0.2;
   test::SphereCollider sphere(Vector3d::Zero(), radius);
   ClothMesh mesh = test::horizontal_sheet(20, 0.6, radius + 0.1);
-  ClothSolver s(mesh, cotton(), SolverOptions{});
+  ClothSolver s(mesh, test::cotton(), SolverOptions{});
   s.add_collider(&sphere);
   for (int f = 0; f < 150; ++f) s.step(1.0 / 60);
   ASSERT_TRUE(test::all_finite(s.positions()));
   // At rest: the kinetic energy is tiny next to the drop's potential energy.
-  const double mass = cotton().density * 0.36;
+  const double mass = test::cotton().density * 0.36;
   EXPECT_LT(s.kinetic_energy(), 1e-4 * mass * 9.81 * 0.1);
   // Nothing inside the sphere beyond the tolerance, nothing below the ground.
   const PenetrationStats pen = penetration_stats(s.positions(), sphere, 1e-4);
@@ -241,9 +228,9 @@ TEST(ClothSolver, SheetDroppedOnSphereComesToRestOnIt) {
 
 TEST(ClothSolver, ClothFallsOntoGroundAndStaysAbove) {
   ClothMesh mesh = test::horizontal_sheet(12, 0.3, 0.2);
-  ClothSolver s(mesh, cotton(), SolverOptions{});
+  ClothSolver s(mesh, test::cotton(), SolverOptions{});
   for (int f = 0; f < 60; ++f) s.step(1.0 / 60);
-  for (const auto& p : s.positions()) EXPECT_NEAR(p.y(), cotton().thickness, 1e-6);
+  for (const auto& p : s.positions()) EXPECT_NEAR(p.y(), test::cotton().thickness, 1e-6);
 }
 
 std::vector<Vector3d> run_drop(int threads) {
@@ -251,7 +238,7 @@ std::vector<Vector3d> run_drop(int threads) {
   ClothMesh mesh = test::horizontal_sheet(24, 0.5, 0.25);
   SolverOptions opt;
   opt.threads = threads;
-  ClothSolver s(mesh, cotton(), opt);
+  ClothSolver s(mesh, test::cotton(), opt);
   s.add_collider(&sphere);
   s.attach(0, mesh.positions[0], mesh.positions[0], 1.0);
   for (int f = 0; f < 40; ++f) s.step(1.0 / 60);
