@@ -134,6 +134,17 @@ TEST(StyleProgress, TheTuckedBackDhotiTakesItsEndBetweenTheLegsAndTucksItBehind)
   completes_with_its_expectations("dhoti_tucked_back", "5cm", 5, &r);
 }
 
+// The Kshatriya dhoti does not meet the bar above yet (its two ends crowd
+// each other between the legs: some 600 crossing pairs at 6 cm), but what
+// it does is held here: it completes, its front is closed at the waist
+// (`wraps waist`), and both ends, passed between the legs, come up behind
+// and are tucked there (its own `expect` lines). Before its top edge was
+// tucked in at the front from both sides, the front stayed open in a V.
+TEST(StyleProgress, TheKshatriyaDhotiClosesItsFrontAndTakesBothEndsBetweenTheLegs) {
+  nlohmann::json r;
+  completes_with_its_expectations("kshatriya", "6cm", 6, &r);
+}
+
 // The toga does not meet the bar above either (its cloth crosses itself
 // where the rest piles on the floor, and it is stretched at the left
 // shoulder), but what it does is held here, at a coarse 10 cm (about 2 500
