@@ -883,8 +883,8 @@ void ClothSolver::step(double dt) {
 
   // Untangling: a crossing found at the start of the step is undone from
   // this step's search on (the pairs that would hold it are left out, and
-  // the stray rim is pushed back through); a search is made at once when
-  // what is tangled changed.
+  // the stray rim is pushed back through): a search is made at the start of
+  // every step while anything is tangled, and once more when nothing is.
   if (s.opt.self_collision && s.opt.untangle && (s.tangled || s.tangle_look % kTangleLookEvery == 0)) {
     PhaseClock clock;
     if (!s.tangle_finder) s.tangle_finder = std::make_unique<TangleFinder>(s.mesh.triangles, nv);
