@@ -517,11 +517,11 @@ bool Play(const sched::Schedule& schedule, const Collider& body, PatternSource& 
       }
       const auto& ph = st.seconds;
       std::fprintf(stderr,
-                   "trace t=%.3f wall=%.2f substeps=%d builds=%lld pairs=%d ee=%d active=%d strain=%.3f crossings=%d "
+                   "trace t=%.3f wall=%.2f substeps=%d builds=%lld repairs=%lld pairs=%d ee=%d active=%d strain=%.3f crossings=%d "
                    "stray=%d | s: predict %.1f stretch %.1f bend %.1f tether %.1f limit %.1f contact %.1f self %.1f search %.1f "
                    "untangle %.1f\n",
                    t1, std::chrono::duration<double>(Clock::now() - wall_start).count(), st.last_substeps,
-                   st.collision_builds, st.self_contact_pairs, st.edge_edge_pairs, st.active_self_contacts,
+                   st.collision_builds, st.collision_repairs, st.self_contact_pairs, st.edge_edge_pairs, st.active_self_contacts,
                    st.max_strain_before_limit, crossings, st.stray_vertices, ph.predict, ph.stretch, ph.bending,
                    ph.tethers, ph.strain_limit, ph.contact, ph.self_contact, ph.self_search, ph.untangle);
     }
@@ -597,6 +597,7 @@ bool Play(const sched::Schedule& schedule, const Collider& body, PatternSource& 
   r.record_fps = options.record_fps;
   r.substeps = solver.stats().substeps;
   r.collision_builds = solver.stats().collision_builds;
+  r.collision_repairs = solver.stats().collision_repairs;
   r.solver_seconds = solver.stats().seconds;
   r.vertices = final_pos.size();
   r.triangles = tris.size();
@@ -641,6 +642,7 @@ nlohmann::json report_json(const DrapeResult& r, const sched::Schedule& s) {
                            {"strain_limit", t.strain_limit}, {"contact", t.contact},
                            {"self_contact", t.self_contact}, {"self_contact_search", t.self_search}};
     j["self_contact_searches"] = r.collision_builds;
+    j["self_contact_repairs"] = r.collision_repairs;
   }
   j["vertices"] = r.vertices;
   j["triangles"] = r.triangles;

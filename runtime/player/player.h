@@ -123,6 +123,7 @@ struct DrapeResult {
   double simulated_seconds = 0;
   long long substeps = 0;
   long long collision_builds = 0;          // self-contact candidate searches
+  long long collision_repairs = 0;         // repairs of a search for the few vertices that left its boxes
   SolverStats::Phases solver_seconds;      // where the solver's time went
   size_t vertices = 0;
   size_t triangles = 0;

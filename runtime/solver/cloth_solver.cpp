@@ -113,6 +113,7 @@ struct ClothSolver::Impl {
   double time = 0.0;        // simulated time at the start of the current step
   double search_time = 0.0;  // simulated time of the last search
   bool searched = false;
+  std::vector<int> escaped;  // the vertices that left their search boxes, at the last look
   // Where the cloth has passed through itself (untangle.h), looked for at
   // the start of every step while the last look found a crossing, and every
   // kTangleLookEvery-th step while it did not.
@@ -871,12 +872,47 @@ void ClothSolver::step(double dt) {
     for (int node : s.attached_nodes)
       s.x_end[static_cast<size_t>(node)] = s.attachments[static_cast<size_t>(node)].to - shift;
     s.self.set_edge_edge(s.opt.edge_edge_at_boundary, s.opt.edge_edge_at_creases);
-    s.self.build(s.x, s.x_end, s.mesh.triangles, 2.0 * s.self_thickness(), s.self_thickness(), s.pool);
+    // Paths in time only for repairs (SelfCollision::build says why).
+    const bool repairing = s.opt.self_contact_repair_most > 0;
+    s.self.build(s.x, s.x_end, s.mesh.triangles, 2.0 * s.self_thickness(), s.self_thickness(), s.pool,
+                 repairing ? remaining : 0.0);
     clock.lap(&s.stats.seconds.self_search);
   };
+  // Whether the last search still holds: no vertex has left its box (with
+  // repairs on: or strayed from its path in time), or only a few have and
+  // the search is repaired for them (each given a box and a path from where
+  // it is to where it is now predicted to be at the end of the step, in the
+  // search's frame).
   auto still_valid = [&](double elapsed) {
     PhaseClock clock;
-    const bool valid = s.self.valid(s.x, frame_shift(s.time + elapsed - s.search_time), s.pool);
+    const Vec3 now_shift = frame_shift(s.time + elapsed - s.search_time);
+    const int most = std::max(0, s.opt.self_contact_repair_most);
+    const double since_search = s.time + elapsed - s.search_time;
+    const int count = s.self.escaped(s.x, now_shift, s.pool, most, &s.escaped, since_search);
+    bool valid = count == 0;
+    if (!valid && count <= most) {
+      const double remaining = dt - elapsed;
+      const double half_t2 = 0.5 * remaining * remaining;
+      const Vec3 end_shift = frame_shift(s.time + dt - s.search_time);
+      for (int i : s.escaped) {
+        const auto k = static_cast<size_t>(i);
+        s.x_end[k] = s.attachments[k].active ? Vec3(s.attachments[k].to - end_shift)
+                                             : Vec3(s.x[k] + s.v[k] * remaining + half_t2 * s.accel[k] - end_shift);
+      }
+      // An escaped vertex has usually just been kicked (by a push, a hand,
+      // the body): its predicted path is long (tens of centimetres in a
+      // step) and would pair it with half the cloth. Its new box follows
+      // the path no further than twice the search's pad; should it go on,
+      // it escapes again and is repaired again.
+      const double reach = 4.0 * s.self_thickness();
+      for (int i : s.escaped) {
+        const auto k = static_cast<size_t>(i);
+        const Vec3 from = s.x[k] - now_shift;
+        const Vec3 path = s.x_end[k] - from;
+        if (path.norm() > reach) s.x_end[k] = from + path * (reach / path.norm());
+      }
+      valid = s.self.repair(s.x, now_shift, s.x_end, s.escaped, s.mesh.triangles, since_search, since_search + remaining);
+    }
     clock.lap(&s.stats.seconds.self_search);
     return valid;
   };
@@ -931,6 +967,7 @@ void ClothSolver::step(double dt) {
   s.stats.last_substeps = n;
   s.stats.steps += 1;
   s.stats.collision_builds = s.self.builds();
+  s.stats.collision_repairs = s.self.repairs();
   s.stats.self_contact_pairs = static_cast<int>(s.self.contacts().size());
   s.stats.edge_edge_pairs = static_cast<int>(s.self.edge_contacts().size());
   s.stats.max_strain_before_limit = worst;

@@ -68,6 +68,14 @@ struct SolverOptions {
   // is brought back (runtime/solver/untangle.h). Off: in the draped styles
   // it blew the monk sari up (docs/solver.md, "Untangling").
   bool untangle = false;
+  // When no more than this many vertices have left the boxes of the last
+  // self-contact search (or, with repairs on, strayed from their paths in
+  // time), their pairs are repaired instead of searching the whole cloth
+  // again (SelfCollision::repair); 0, the default, searches every time.
+  // Off: in the toga at draft it saved a third of the searches and cost
+  // as much in repairs, and its layers crossed more (docs/solver.md,
+  // "Repairing a search").
+  int self_contact_repair_most = 0;
 };
 
 struct SolverStats {
@@ -76,6 +84,7 @@ struct SolverStats {
   // Added by the solver:
   long long steps = 0;                // step() calls
   long long collision_builds = 0;     // self-collision candidate searches
+  long long collision_repairs = 0;    // repairs of the last search for a few vertices that left its boxes
   int self_contact_pairs = 0;         // candidate vertex–triangle pairs in the last step
   int edge_edge_pairs = 0;            // candidate edge–edge pairs in the last step
   int active_self_contacts = 0;       // pairs touching at the last substep

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <unordered_set>
 
 #include "runtime/solver/constraints.h"
 
@@ -48,6 +49,9 @@ inline Eigen::Vector3d unit_or_zero(const Eigen::Vector3d& v) {
 constexpr double kMaxCellsPerBox = 4096.0;
 constexpr size_t kMaxPairsPerVertex = 48;
 constexpr size_t kMaxPairsPerEdge = 16;
+// A repair adds its pairs to one serial group: past this many (or an eighth
+// of the pairs listed), the next escape makes a full search instead.
+constexpr size_t kMostRepairedPairs = 4096;
 // A pair's push moves no vertex further than this many times the overlap it
 // undoes (project() says why). 1 and 2 both stopped the toga's flings; with
 // 1 the tucked-back dhoti at 5 cm left its waist bare at the front, a
@@ -63,6 +67,33 @@ constexpr int kTrianglesPerPatch = 24;
 // Edges per run of edges with one box (SelfCollision::build).
 constexpr int kEdgesPerRun = 8;
 constexpr double kSmoothHalfAngle = 80.0 * 3.14159265358979323846 / 180.0;
+
+// Whether either edge passes through a triangle of the other, by the signs
+// of volumes: (p, q) crosses (u, v, w) when p and q lie on either side of
+// its plane and the line through them passes inside its three edges. A
+// filter, not the report's exact test: a touching case may go either way.
+bool edges_cross_round(const std::vector<Eigen::Vector3d>& x, const std::vector<std::array<int, 3>>& triangles,
+                       const std::vector<std::array<int, 2>>& edges,
+                       const std::vector<std::array<int, 2>>& edge_triangles, int e1, int e2) {
+  using Vec3 = Eigen::Vector3d;
+  auto volume = [](const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d) { return (b - a).cross(c - a).dot(d - a); };
+  for (const auto& [e, f] : {std::pair{e1, e2}, std::pair{e2, e1}}) {
+    const Vec3& p = x[static_cast<size_t>(edges[static_cast<size_t>(e)][0])];
+    const Vec3& q = x[static_cast<size_t>(edges[static_cast<size_t>(e)][1])];
+    for (int t : edge_triangles[static_cast<size_t>(f)]) {
+      if (t < 0) continue;
+      const auto& tri = triangles[static_cast<size_t>(t)];
+      const Vec3& u = x[static_cast<size_t>(tri[0])];
+      const Vec3& v = x[static_cast<size_t>(tri[1])];
+      const Vec3& w = x[static_cast<size_t>(tri[2])];
+      const double vp = volume(u, v, w, p), vq = volume(u, v, w, q);
+      if (!((vp > 0.0 && vq < 0.0) || (vp < 0.0 && vq > 0.0))) continue;
+      const double s0 = volume(p, q, u, v), s1 = volume(p, q, v, w), s2 = volume(p, q, w, u);
+      if ((s0 > 0.0 && s1 > 0.0 && s2 > 0.0) || (s0 < 0.0 && s1 < 0.0 && s2 < 0.0)) return true;
+    }
+  }
+  return false;
+}
 
 }  // namespace
 
@@ -162,12 +193,53 @@ void SelfCollision::build_patches(const std::vector<std::array<int, 3>>& triangl
       for (int b : at)
         if (a != b) beside[static_cast<size_t>(a)].push_back(b);
   to_csr(beside, &adjacent_offsets_, &adjacent_);
+
+  // What a repair (below) looks up: each triangle's patch and place in the
+  // entries, each edge's patch, each triangle's edges, each vertex's
+  // triangles and edges, each patch's vertices.
+  triangle_patch_.assign(static_cast<size_t>(nt), -1);
+  triangle_entry_.assign(static_cast<size_t>(nt), -1);
+  for (int id = 0; id < np; ++id)
+    for (int k = patch_offsets_[static_cast<size_t>(id)]; k < patch_offsets_[static_cast<size_t>(id) + 1]; ++k) {
+      triangle_patch_[static_cast<size_t>(patch_triangles_[static_cast<size_t>(k)])] = id;
+      triangle_entry_[static_cast<size_t>(patch_triangles_[static_cast<size_t>(k)])] = k;
+    }
+  edge_patch_.assign(edges_.size(), -1);
+  for (int id = 0; id < np; ++id)
+    for (int e = patch_edge_offsets_[static_cast<size_t>(id)]; e < patch_edge_offsets_[static_cast<size_t>(id) + 1]; ++e)
+      edge_patch_[static_cast<size_t>(e)] = id;
+  std::vector<std::vector<int>> triangles_at(static_cast<size_t>(num_vertices)), edges_at(static_cast<size_t>(num_vertices)),
+      owned(static_cast<size_t>(np));
+  for (int t = 0; t < nt; ++t)
+    for (int v : triangles[static_cast<size_t>(t)]) triangles_at[static_cast<size_t>(v)].push_back(t);
+  for (int e = 0; e < static_cast<int>(edges_.size()); ++e)
+    for (int v : edges_[static_cast<size_t>(e)]) edges_at[static_cast<size_t>(v)].push_back(e);
+  for (int v = 0; v < num_vertices; ++v)
+    if (vertex_patch_[static_cast<size_t>(v)] >= 0) owned[static_cast<size_t>(vertex_patch_[static_cast<size_t>(v)])].push_back(v);
+  triangle_edges_.assign(static_cast<size_t>(nt), {-1, -1, -1});
+  for (int t = 0; t < nt; ++t)
+    for (int k = 0; k < 3; ++k) {
+      const int a = triangles[static_cast<size_t>(t)][static_cast<size_t>(k)];
+      const int b = triangles[static_cast<size_t>(t)][static_cast<size_t>((k + 1) % 3)];
+      for (int e : edges_at[static_cast<size_t>(a)])
+        if (edges_[static_cast<size_t>(e)] == std::array<int, 2>{std::min(a, b), std::max(a, b)})
+          triangle_edges_[static_cast<size_t>(t)][static_cast<size_t>(k)] = e;
+    }
+  to_csr(triangles_at, &vertex_triangle_offsets_, &vertex_triangles_);
+  to_csr(edges_at, &vertex_edge_offsets_, &vertex_edges_);
+  to_csr(owned, &patch_vertex_offsets_, &patch_vertices_);
 }
 
 void SelfCollision::build(const std::vector<Vec3>& x, const std::vector<Vec3>& x_end,
                           const std::vector<std::array<int, 3>>& triangles, double pad, double thickness,
-                          ThreadPool& pool) {
+                          ThreadPool& pool, double path_seconds) {
   ++builds_;
+  timed_ = path_seconds > 0.0;
+  if (timed_) {
+    path_from_ = x;
+    path_to_ = x_end;
+    path_times_.assign(x.size(), {0.0, path_seconds});
+  }
   const int nv = static_cast<int>(x.size());
   const int nt = static_cast<int>(triangles.size());
   vertex_box_.resize(static_cast<size_t>(nv));
@@ -266,6 +338,10 @@ void SelfCollision::build(const std::vector<Vec3>& x, const std::vector<Vec3>& x
   // so that one bad vertex cannot make the search quadratic.
   const double box_size = std::max({extent_sum / nt, size_sum / nt, 1e-6});
   const double inv_box_size = 1.0 / box_size;
+  inv_box_size_ = inv_box_size;
+  pad_ = pad;
+  thickness_ = thickness;
+  repaired_pairs_ = 0;
   auto runaway = [&](const Box& bx) {
     if (!bx.lo.allFinite() || !bx.hi.allFinite()) return true;
     return ((bx.hi - bx.lo).array() * inv_box_size + 2.0).prod() > kMaxCellsPerBox;
@@ -694,30 +770,7 @@ void SelfCollision::build(const std::vector<Vec3>& x, const std::vector<Vec3>& x
   // stacked rather than side by side, and the cloth round them not already
   // through itself there (a side found then would hold the crossing).
   edge_contacts_.clear();
-  // Whether either edge passes through a triangle of the other, by the
-  // signs of volumes: (p, q) crosses (u, v, w) when p and q lie on either
-  // side of its plane and the line through them passes inside its three
-  // edges. A filter, not the report's exact test: a touching case may go
-  // either way.
-  auto crossing_round = [&](int e1, int e2) {
-    auto volume = [](const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d) { return (b - a).cross(c - a).dot(d - a); };
-    for (const auto& [e, f] : {std::pair{e1, e2}, std::pair{e2, e1}}) {
-      const Vec3& p = x[static_cast<size_t>(edges_[static_cast<size_t>(e)][0])];
-      const Vec3& q = x[static_cast<size_t>(edges_[static_cast<size_t>(e)][1])];
-      for (int t : edge_triangles_[static_cast<size_t>(f)]) {
-        if (t < 0) continue;
-        const auto& tri = triangles[static_cast<size_t>(t)];
-        const Vec3& u = x[static_cast<size_t>(tri[0])];
-        const Vec3& v = x[static_cast<size_t>(tri[1])];
-        const Vec3& w = x[static_cast<size_t>(tri[2])];
-        const double vp = volume(u, v, w, p), vq = volume(u, v, w, q);
-        if (!((vp > 0.0 && vq < 0.0) || (vp < 0.0 && vq > 0.0))) continue;
-        const double s0 = volume(p, q, u, v), s1 = volume(p, q, v, w), s2 = volume(p, q, w, u);
-        if ((s0 > 0.0 && s1 > 0.0 && s2 > 0.0) || (s0 < 0.0 && s1 < 0.0 && s2 < 0.0)) return true;
-      }
-    }
-    return false;
-  };
+  auto crossing_round = [&](int e1, int e2) { return edges_cross_round(x, triangles, edges_, edge_triangles_, e1, e2); };
   // The feature edges, in order, in chunks shared between the threads.
   feature_list_.clear();
   for (int id = 0; id < np; ++id)
@@ -892,21 +945,370 @@ void SelfCollision::build(const std::vector<Vec3>& x, const std::vector<Vec3>& x
   colours_ = colour_constraints(sets, nv);
 }
 
-bool SelfCollision::valid(const std::vector<Vec3>& x, const Vec3& frame_offset, ThreadPool& pool) const {
-  if (vertex_box_.size() != x.size()) return false;
+Eigen::Vector3d SelfCollision::on_path(int v, double since_search) const {
+  const auto [t0, t1] = path_times_[static_cast<size_t>(v)];
+  const double f = t1 > t0 ? std::clamp((since_search - t0) / (t1 - t0), 0.0, 1.0) : 1.0;
+  return path_from_[static_cast<size_t>(v)] + f * (path_to_[static_cast<size_t>(v)] - path_from_[static_cast<size_t>(v)]);
+}
+
+int SelfCollision::escaped(const std::vector<Vec3>& x, const Vec3& frame_offset, ThreadPool& pool, int most,
+                           std::vector<int>* out, double since_search) const {
+  out->clear();
+  if (vertex_box_.size() != x.size()) return most + 1;
   const int n = static_cast<int>(x.size());
-  std::vector<char> ok(static_cast<size_t>(pool.chunks_for(n)), 1);
+  std::vector<std::vector<int>> found(static_cast<size_t>(pool.chunks_for(n)));
   pool.parallel_chunks(n, [&](int c, int b, int e) {
-    for (int i = b; i < e; ++i) {
+    auto& list = found[static_cast<size_t>(c)];
+    for (int i = b; i < e && static_cast<int>(list.size()) <= most; ++i) {
       const Box& bx = vertex_box_[static_cast<size_t>(i)];
       const Vec3 p = x[static_cast<size_t>(i)] - frame_offset;
-      if ((p.array() < bx.lo.array()).any() || (p.array() > bx.hi.array()).any()) {
-        ok[static_cast<size_t>(c)] = 0;
-        return;
-      }
+      if ((p.array() < bx.lo.array()).any() || (p.array() > bx.hi.array()).any() ||
+          (timed_ && (p - on_path(i, since_search)).squaredNorm() > pad_ * pad_))
+        list.push_back(i);
     }
   });
-  return std::all_of(ok.begin(), ok.end(), [](char c) { return c != 0; });
+  for (const auto& list : found) out->insert(out->end(), list.begin(), list.end());
+  if (static_cast<int>(out->size()) > most) out->resize(static_cast<size_t>(most) + 1);
+  return static_cast<int>(out->size());
+}
+
+// A repair does for a few vertices what build() does for all: each gets a
+// new box, from where it is to where it is now predicted to be, and the
+// boxes of its triangles and edges, their patches and runs grow to hold it.
+// Then, one after another (so the result does not depend on the threads):
+//   - each moved vertex against every triangle whose box meets its own;
+//   - each of its triangles against every other vertex whose box meets it;
+//   - each of its edges, and the far edge of each of its triangles, made
+//     feature edges (their creases are not known without a prediction for
+//     every vertex, so any may be one), against every edge whose box meets
+//     theirs.
+// The narrow phase is build()'s: the gap now against the relative motion
+// predicted to the end of the step (x_end, given for every vertex), the
+// rules for the cloth's own surface, the nearest pairs kept, no pair where
+// the cloth is already through itself. Pairs already listed are not listed
+// again. The new pairs
+// go last, in one serial group: a Gauss–Seidel pass over them after the
+// coloured ones.
+bool SelfCollision::repair(const std::vector<Vec3>& x, const Vec3& frame_offset, const std::vector<Vec3>& x_end,
+                           const std::vector<int>& moved, const std::vector<std::array<int, 3>>& triangles,
+                           double since_search, double path_end) {
+  if (moved.empty()) return true;
+  const int nv = static_cast<int>(x.size());
+  const int nt = static_cast<int>(triangles.size());
+  const int ne = static_cast<int>(edges_.size());
+  if (builds_ == 0 || vertex_box_.size() != x.size() || triangle_box_.size() != triangles.size() ||
+      triangle_patch_.size() != triangles.size())
+    return false;
+  const size_t listed = contacts_.size() + edge_contacts_.size();
+  if (repaired_pairs_ > std::max<size_t>(kMostRepairedPairs, listed / 8)) return false;
+  const double pad = pad_, thickness = thickness_;
+  auto runaway = [&](const Box& bx) {
+    if (!bx.lo.allFinite() || !bx.hi.allFinite()) return true;
+    return ((bx.hi - bx.lo).array() * inv_box_size_ + 2.0).prod() > kMaxCellsPerBox;
+  };
+  std::vector<Box> fresh;
+  for (int v : moved) {
+    const Vec3 p = x[static_cast<size_t>(v)] - frame_offset;
+    const Vec3& q = x_end[static_cast<size_t>(v)];
+    fresh.push_back({p.cwiseMin(q).array() - pad, p.cwiseMax(q).array() + pad});
+    if (runaway(fresh.back())) return false;
+  }
+  ++repairs_;
+  const double inf = std::numeric_limits<double>::infinity();
+  const Box empty{Vec3::Constant(inf), Vec3::Constant(-inf)};
+  auto grow = [](Box* into, const Box& bx) {
+    into->lo = into->lo.cwiseMin(bx.lo);
+    into->hi = into->hi.cwiseMax(bx.hi);
+  };
+  auto grown_by = [](const Box& bx, double d) { return Box{bx.lo.array() - d, bx.hi.array() + d}; };
+  auto neighbours = [&](int a, int b) {
+    return std::binary_search(neighbours_.begin() + neighbour_offsets_[static_cast<size_t>(a)],
+                              neighbours_.begin() + neighbour_offsets_[static_cast<size_t>(a) + 1], b);
+  };
+
+  // The moved vertices' boxes, and what holds them.
+  std::vector<char> is_moved(static_cast<size_t>(nv), 0), is_near(static_cast<size_t>(nt), 0), is_asked(static_cast<size_t>(ne), 0);
+  std::vector<int> near_triangles, asked_edges;
+  for (size_t k = 0; k < moved.size(); ++k) {
+    const int v = moved[k];
+    is_moved[static_cast<size_t>(v)] = 1;
+    vertex_box_[static_cast<size_t>(v)] = fresh[k];
+    if (timed_) {
+      path_from_[static_cast<size_t>(v)] = x[static_cast<size_t>(v)] - frame_offset;
+      path_to_[static_cast<size_t>(v)] = x_end[static_cast<size_t>(v)];
+      path_times_[static_cast<size_t>(v)] = {since_search, path_end};
+    }
+    if (vertex_patch_[static_cast<size_t>(v)] >= 0)
+      grow(&patches_[static_cast<size_t>(vertex_patch_[static_cast<size_t>(v)])].vertices, grown_by(fresh[k], thickness));
+    for (int j = vertex_triangle_offsets_[static_cast<size_t>(v)]; j < vertex_triangle_offsets_[static_cast<size_t>(v) + 1]; ++j) {
+      const int t = vertex_triangles_[static_cast<size_t>(j)];
+      if (!is_near[static_cast<size_t>(t)]) near_triangles.push_back(t);
+      is_near[static_cast<size_t>(t)] = 1;
+    }
+  }
+  std::sort(near_triangles.begin(), near_triangles.end());
+  for (int t : near_triangles) {
+    const auto& tri = triangles[static_cast<size_t>(t)];
+    Box bx = vertex_box_[static_cast<size_t>(tri[0])];
+    grow(&bx, vertex_box_[static_cast<size_t>(tri[1])]);
+    grow(&bx, vertex_box_[static_cast<size_t>(tri[2])]);
+    TriangleEntry& entry = entries_[static_cast<size_t>(triangle_entry_[static_cast<size_t>(t)])];
+    if (runaway(bx)) {
+      triangle_box_[static_cast<size_t>(t)] = empty;
+      for (int d = 0; d < 3; ++d) entry.lo[d] = inf, entry.hi[d] = -inf;
+    } else {
+      triangle_box_[static_cast<size_t>(t)] = bx;
+      for (int d = 0; d < 3; ++d) entry.lo[d] = bx.lo[d], entry.hi[d] = bx.hi[d];
+      grow(&patches_[static_cast<size_t>(triangle_patch_[static_cast<size_t>(t)])].triangles, bx);
+    }
+    for (int e : triangle_edges_[static_cast<size_t>(t)]) {
+      if (e < 0 || is_asked[static_cast<size_t>(e)]) continue;
+      const bool boundary = edge_triangles_[static_cast<size_t>(e)][1] < 0;
+      const bool box_moved = is_moved[static_cast<size_t>(edges_[static_cast<size_t>(e)][0])] ||
+                             is_moved[static_cast<size_t>(edges_[static_cast<size_t>(e)][1])];
+      const bool feature = boundary ? edge_edge_boundary_ : edge_edge_creases_;
+      // An edge asks when its box has moved, or it has just become a feature edge.
+      if (!box_moved && (!feature || edge_feature_[static_cast<size_t>(e)])) continue;
+      is_asked[static_cast<size_t>(e)] = 1;
+      asked_edges.push_back(e);
+    }
+  }
+  std::sort(asked_edges.begin(), asked_edges.end());
+  for (int e : asked_edges) {
+    const bool boundary = edge_triangles_[static_cast<size_t>(e)][1] < 0;
+    if (boundary ? edge_edge_boundary_ : edge_edge_creases_) edge_feature_[static_cast<size_t>(e)] = 1;
+    Box bx = vertex_box_[static_cast<size_t>(edges_[static_cast<size_t>(e)][0])];
+    grow(&bx, vertex_box_[static_cast<size_t>(edges_[static_cast<size_t>(e)][1])]);
+    if (runaway(bx)) {
+      edge_box_[static_cast<size_t>(e)] = empty;
+      continue;
+    }
+    edge_box_[static_cast<size_t>(e)] = bx;
+    if (!run_box_.empty()) grow(&run_box_[static_cast<size_t>(e / kEdgesPerRun)], bx);
+    if (edge_feature_[static_cast<size_t>(e)]) grow(&patches_[static_cast<size_t>(edge_patch_[static_cast<size_t>(e)])].feature_edges, bx);
+  }
+
+  // The pairs listed already of the moved vertices, their triangles and
+  // edges are let go (marked so, since the colours hold their places): the
+  // repair finds them again with the side they are on now, as a search
+  // would. Kept, a pair found where the vertex was beside the triangle
+  // would, once the vertex had gone round the triangle's edge and come
+  // under its face, push it back through (a strip dropped across another
+  // fell through it so). The pairs of an edge that has only just become a
+  // feature edge are kept, and not listed again.
+  auto key = [](int a, int b) { return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(a)) << 32) | static_cast<std::uint32_t>(b); };
+  for (auto& c : contacts_)
+    if (is_moved[static_cast<size_t>(c.vertex)] || is_near[static_cast<size_t>(c.triangle)]) c.side = 0.0;
+  std::unordered_set<std::uint64_t> known_edges;
+  auto moved_end = [&](int e) {
+    return is_moved[static_cast<size_t>(edges_[static_cast<size_t>(e)][0])] || is_moved[static_cast<size_t>(edges_[static_cast<size_t>(e)][1])];
+  };
+  for (auto& c : edge_contacts_) {
+    if (moved_end(c.edge_a) || moved_end(c.edge_b))
+      c.normal.setZero();
+    else if (is_asked[static_cast<size_t>(c.edge_a)] || is_asked[static_cast<size_t>(c.edge_b)])
+      known_edges.insert(key(std::min(c.edge_a, c.edge_b), std::max(c.edge_a, c.edge_b)));
+  }
+
+  // A vertex and a triangle not round it, as build() lists them: a triangle
+  // round one of its neighbours only once it is over the face or clear of
+  // the plane; the side it is on now. Returns the gap, or −1 for no pair.
+  // Where each vertex is taken to be now and at the end of the step, in the
+  // search's frame: on its path in time (a moved one at its new path's
+  // start), so that every vertex of a pair strays at most the pad from
+  // where it is taken to be, as at a search; without paths, where it is and
+  // x_end.
+  auto at_now = [&](int v) {
+    return timed_ && !is_moved[static_cast<size_t>(v)] ? on_path(v, since_search) : Vec3(x[static_cast<size_t>(v)] - frame_offset);
+  };
+  auto motion = [&](int v) {
+    if (!timed_) return Vec3(x_end[static_cast<size_t>(v)] - (x[static_cast<size_t>(v)] - frame_offset));
+    return Vec3(on_path(v, path_end) - at_now(v));
+  };
+  auto vertex_pair = [&](int p, int t, double* side) {
+    const auto& tri = triangles[static_cast<size_t>(t)];
+    if (tri[0] == p || tri[1] == p || tri[2] == p) return -1.0;
+    // As in build(): they can only meet if the gap now is less than their
+    // relative motion, plus the pad each, plus the thickness.
+    {
+      const Vec3 pp = at_now(p), pa = at_now(tri[0]), pb = at_now(tri[1]), pc = at_now(tri[2]);
+      const Eigen::Vector3d w = closest_point_barycentric(pp, pa, pb, pc);
+      const double gap = (pp - (w[0] * pa + w[1] * pb + w[2] * pc)).norm();
+      const Vec3 move_p = motion(p);
+      double relative_motion = 0.0;
+      for (int u : tri) relative_motion = std::max(relative_motion, (motion(u) - move_p).norm());
+      if (gap > thickness + relative_motion + 2.0 * pad) return -1.0;
+    }
+    const Vec3& xp = x[static_cast<size_t>(p)];
+    const Vec3& a = x[static_cast<size_t>(tri[0])];
+    const Vec3& b = x[static_cast<size_t>(tri[1])];
+    const Vec3& c3 = x[static_cast<size_t>(tri[2])];
+    const Eigen::Vector3d bary = closest_point_barycentric(xp, a, b, c3);
+    const double gap = (xp - (bary[0] * a + bary[1] * b + bary[2] * c3)).norm();
+    const Vec3 n = (b - a).cross(c3 - a);
+    const double plane = (xp - a).dot(n);
+    const bool round_neighbour = neighbours(p, tri[0]) || neighbours(p, tri[1]) || neighbours(p, tri[2]);
+    if (round_neighbour && bary.minCoeff() <= 1e-9 && plane * plane < thickness * thickness * n.squaredNorm()) return -1.0;
+    *side = plane >= 0.0 ? 1.0 : -1.0;
+    return gap;
+  };
+  std::vector<VertexTriangleContact> added;
+  const int np = static_cast<int>(patches_.size());
+  // Each moved vertex against every triangle whose box meets its own.
+  struct Near {
+    double gap;
+    VertexTriangleContact pair;
+  };
+  std::vector<Near> near;
+  for (int v : moved) {
+    if (vertex_patch_[static_cast<size_t>(v)] < 0) continue;
+    const Box q = grown_by(vertex_box_[static_cast<size_t>(v)], thickness);
+    near.clear();
+    for (int id = 0; id < np; ++id) {
+      const Box& pb = patches_[static_cast<size_t>(id)].triangles;
+      if (!overlaps(q.lo, q.hi, pb.lo, pb.hi)) continue;
+      for (int k = patch_offsets_[static_cast<size_t>(id)]; k < patch_offsets_[static_cast<size_t>(id) + 1]; ++k) {
+        const TriangleEntry& en = entries_[static_cast<size_t>(k)];
+        if (!(q.lo.x() <= en.hi[0] && q.lo.y() <= en.hi[1] && q.lo.z() <= en.hi[2] && q.hi.x() >= en.lo[0] &&
+              q.hi.y() >= en.lo[1] && q.hi.z() >= en.lo[2]))
+          continue;
+        double side = 1.0;
+        const double gap = vertex_pair(v, en.triangle, &side);
+        if (gap >= 0.0) near.push_back({gap, {v, en.triangle, side}});
+      }
+    }
+    if (near.size() > kMaxPairsPerVertex) {
+      std::nth_element(near.begin(), near.begin() + kMaxPairsPerVertex, near.end(), [](const Near& l, const Near& r) {
+        return l.gap != r.gap ? l.gap < r.gap : l.pair.triangle < r.pair.triangle;
+      });
+      near.resize(kMaxPairsPerVertex);
+    }
+    std::sort(near.begin(), near.end(), [](const Near& l, const Near& r) { return l.pair.triangle < r.pair.triangle; });
+    for (const Near& m : near) added.push_back(m.pair);
+  }
+  // Each of their triangles against every other vertex whose box meets it.
+  for (int t : near_triangles) {
+    const Box& tb = triangle_box_[static_cast<size_t>(t)];
+    if (!(tb.lo.x() <= tb.hi.x())) continue;
+    for (int id = 0; id < np; ++id) {
+      const Box& pv = patches_[static_cast<size_t>(id)].vertices;
+      if (!overlaps(tb.lo, tb.hi, pv.lo, pv.hi)) continue;
+      for (int k = patch_vertex_offsets_[static_cast<size_t>(id)]; k < patch_vertex_offsets_[static_cast<size_t>(id) + 1]; ++k) {
+        const int u = patch_vertices_[static_cast<size_t>(k)];
+        if (is_moved[static_cast<size_t>(u)]) continue;
+        const Box& ub = vertex_box_[static_cast<size_t>(u)];
+        if (runaway(ub)) continue;
+        const Box q = grown_by(ub, thickness);
+        if (!overlaps(q.lo, q.hi, tb.lo, tb.hi)) continue;
+        double side = 1.0;
+        if (vertex_pair(u, t, &side) >= 0.0) added.push_back({u, t, side});
+      }
+    }
+  }
+  if (!tangles_.empty())
+    std::erase_if(added, [&](const VertexTriangleContact& c) { return tangles_.holds(c.vertex, c.triangle); });
+
+  // Each asked edge against every edge whose box meets its own: any edge
+  // when it is a feature edge, feature edges only when not.
+  std::vector<EdgeEdgeContact> added_edges;
+  struct NearEdge {
+    double gap;
+    EdgeEdgeContact pair;
+  };
+  std::vector<NearEdge> near_edges;
+  std::vector<int> ring(static_cast<size_t>(nv), -1);
+  for (int e1 : asked_edges) {
+    const Box& b1 = edge_box_[static_cast<size_t>(e1)];
+    if (!(b1.lo.x() <= b1.hi.x())) continue;
+    const bool any = edge_feature_[static_cast<size_t>(e1)] != 0;
+    const Box q = grown_by(b1, thickness);
+    const int a = edges_[static_cast<size_t>(e1)][0], b = edges_[static_cast<size_t>(e1)][1];
+    for (int v : {a, b}) {
+      ring[static_cast<size_t>(v)] = e1;
+      for (int k = neighbour_offsets_[static_cast<size_t>(v)]; k < neighbour_offsets_[static_cast<size_t>(v) + 1]; ++k)
+        ring[static_cast<size_t>(neighbours_[static_cast<size_t>(k)])] = e1;
+    }
+    const Vec3& xa = x[static_cast<size_t>(a)];
+    const Vec3& xb = x[static_cast<size_t>(b)];
+    const Vec3 d1 = xb - xa;
+    near_edges.clear();
+    for (int id = 0; id < np; ++id) {
+      const Box& pb = any ? patches_[static_cast<size_t>(id)].triangles : patches_[static_cast<size_t>(id)].feature_edges;
+      if (!overlaps(q.lo, q.hi, pb.lo, pb.hi)) continue;
+      for (int e2 = patch_edge_offsets_[static_cast<size_t>(id)]; e2 < patch_edge_offsets_[static_cast<size_t>(id) + 1]; ++e2) {
+        if (!any && !edge_feature_[static_cast<size_t>(e2)]) continue;
+        const Box& b2 = edge_box_[static_cast<size_t>(e2)];
+        if (!overlaps(q.lo, q.hi, b2.lo, b2.hi)) continue;
+        const int c2 = edges_[static_cast<size_t>(e2)][0], d2 = edges_[static_cast<size_t>(e2)][1];
+        if (ring[static_cast<size_t>(c2)] == e1 || ring[static_cast<size_t>(d2)] == e1) continue;
+        if (known_edges.count(key(std::min(e1, e2), std::max(e1, e2)))) continue;
+        // An asked edge against another asked one: from the lower only.
+        if (is_asked[static_cast<size_t>(e2)] && e2 < e1) continue;
+        const Vec3 &xc = x[static_cast<size_t>(c2)], &xd = x[static_cast<size_t>(d2)];
+        double sa = 0, tb = 0;
+        closest_points_of_segments(xa, xb, xc, xd, &sa, &tb);
+        const Vec3 d = (xa + sa * d1) - (xc + tb * (xd - xc));
+        {
+          const Vec3 na = at_now(a), nb = at_now(b), nc = at_now(c2), nd = at_now(d2);
+          double s_now = 0, t_now = 0;
+          closest_points_of_segments(na, nb, nc, nd, &s_now, &t_now);
+          const double gap_now = ((na + s_now * (nb - na)) - (nc + t_now * (nd - nc))).norm();
+          double relative_motion = 0.0;
+          for (int u : {a, b})
+            for (int w : {c2, d2}) relative_motion = std::max(relative_motion, (motion(u) - motion(w)).norm());
+          if (gap_now > thickness + relative_motion + 2.0 * pad) continue;
+        }
+        const Vec3 n = d1.cross(xd - xc);
+        const double n_len = n.norm();
+        // As in build(): no side along nearly parallel edges, nor between
+        // closest points side by side.
+        if (n_len < 0.1 * d1.norm() * (xd - xc).norm()) continue;
+        const double stacked = d.dot(n) / n_len;
+        if (std::abs(stacked) < 0.25 * d.norm()) continue;
+        if (edges_cross_round(x, triangles, edges_, edge_triangles_, e1, e2)) continue;
+        near_edges.push_back({d.norm(), {e1, e2, (stacked >= 0.0 ? 1.0 : -1.0) * n / n_len}});
+      }
+    }
+    if (near_edges.size() > kMaxPairsPerEdge) {
+      std::nth_element(near_edges.begin(), near_edges.begin() + kMaxPairsPerEdge, near_edges.end(),
+                       [](const NearEdge& l, const NearEdge& r) {
+                         return l.gap != r.gap ? l.gap < r.gap : l.pair.edge_b < r.pair.edge_b;
+                       });
+      near_edges.resize(kMaxPairsPerEdge);
+    }
+    std::sort(near_edges.begin(), near_edges.end(), [](const NearEdge& l, const NearEdge& r) { return l.pair.edge_b < r.pair.edge_b; });
+    for (const NearEdge& m : near_edges) added_edges.push_back(m.pair);
+  }
+  if (!tangles_.empty())
+    std::erase_if(added_edges, [&](const EdgeEdgeContact& c) {
+      const auto& ea = edges_[static_cast<size_t>(c.edge_a)];
+      const auto& eb = edges_[static_cast<size_t>(c.edge_b)];
+      return tangles_.holds_edges(ea[0], ea[1], eb[0], eb[1]);
+    });
+
+  // The new pairs, last, in one serial group (the edge–edge pairs' indices,
+  // after the vertex–triangle pairs', move up by as many as were added).
+  const int old_vertex_pairs = static_cast<int>(contacts_.size());
+  const int shift = static_cast<int>(added.size());
+  if (shift > 0)
+    for (int& k : colours_.order)
+      if (k >= old_vertex_pairs) k += shift;
+  std::vector<int> ids;
+  for (int k = 0; k < shift; ++k) ids.push_back(old_vertex_pairs + k);
+  contacts_.insert(contacts_.end(), added.begin(), added.end());
+  const int first_edge = static_cast<int>(contacts_.size() + edge_contacts_.size());
+  for (size_t k = 0; k < added_edges.size(); ++k) ids.push_back(first_edge + static_cast<int>(k));
+  edge_contacts_.insert(edge_contacts_.end(), added_edges.begin(), added_edges.end());
+  if (!ids.empty()) {
+    if (!colours_.last_is_serial) {
+      colours_.offsets.push_back(colours_.offsets.back());
+      colours_.last_is_serial = true;
+    }
+    colours_.order.insert(colours_.order.end(), ids.begin(), ids.end());
+    colours_.offsets.back() += static_cast<int>(ids.size());
+  }
+  repaired_pairs_ += ids.size();
+  return true;
 }
 
 // A stray vertex is pushed to the side of the crossed triangle's plane that
@@ -961,6 +1363,7 @@ int SelfCollision::project(std::vector<Vec3>& x, const std::vector<Vec3>& x_prev
   // found on, with friction as for a vertex and a face.
   auto solve_edges = [&](int k) {
     const auto& c = edge_contacts_[static_cast<size_t>(k)];
+    if (c.normal.x() == 0.0 && c.normal.y() == 0.0 && c.normal.z() == 0.0) return false;  // let go by a repair
     const auto& ea = edges_[static_cast<size_t>(c.edge_a)];
     const auto& eb = edges_[static_cast<size_t>(c.edge_b)];
     Vec3& a = x[static_cast<size_t>(ea[0])];
@@ -1005,6 +1408,7 @@ int SelfCollision::project(std::vector<Vec3>& x, const std::vector<Vec3>& x_prev
   auto solve = [&](int k) {
     if (k >= vertex_pairs) return solve_edges(k - vertex_pairs);
     const auto& c = contacts_[static_cast<size_t>(k)];
+    if (c.side == 0.0) return false;  // let go by a repair
     const auto& tri = triangles[static_cast<size_t>(c.triangle)];
     Vec3& p = x[static_cast<size_t>(c.vertex)];
     Vec3& a = x[static_cast<size_t>(tri[0])];

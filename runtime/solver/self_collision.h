@@ -35,7 +35,7 @@ namespace drape::runtime {
 struct VertexTriangleContact {
   int vertex = 0;
   int triangle = 0;
-  double side = 1.0;  // +1: in front of the triangle's normal (b−a)×(c−a), −1 behind
+  double side = 1.0;  // +1: in front of the triangle's normal (b−a)×(c−a), −1 behind; 0: let go by a repair
 };
 
 // Two edges of the cloth that cross near each other: the closest points of
@@ -45,7 +45,8 @@ struct EdgeEdgeContact {
   int edge_a = 0, edge_b = 0;  // into SelfCollision::edges()
   // The edges' unit common normal when found, turned to point from edge b
   // to edge a: the current normal is taken the way that agrees with it, so
-  // that it does not flip when the edges turn past parallel.
+  // that it does not flip when the edges turn past parallel. Zero: let go
+  // by a repair.
   Eigen::Vector3d normal = Eigen::Vector3d::UnitY();
 };
 
@@ -58,13 +59,41 @@ class SelfCollision {
   // to x_end inside its box grown by `pad`. Positions may be given in a
   // moving frame (x_end less the cloth's common motion): distances are the
   // same in it, and the boxes of a cloth that moves as a whole stay small.
+  //
+  // With `path_seconds` > 0 each vertex is also held to its path in time:
+  // escaped() counts it out once it is more than the pad from where it would
+  // be that long after the search on the straight line from x to x_end
+  // (reached after path_seconds, and held there after). The narrow phase
+  // weighs each pair's relative motion along those paths, so a vertex that
+  // strays inside its box but off its path would break it; boxes alone
+  // (path_seconds 0) do for one step, not for the many steps a repaired
+  // search may last.
   void build(const std::vector<Eigen::Vector3d>& x, const std::vector<Eigen::Vector3d>& x_end,
              const std::vector<std::array<int, 3>>& triangles, double pad, double thickness,
-             ThreadPool& pool);
+             ThreadPool& pool, double path_seconds = 0.0);
 
-  // True while every vertex, less `frame_offset` (how far the frame of
-  // build() has moved since), is still inside the box build() gave it.
-  bool valid(const std::vector<Eigen::Vector3d>& x, const Eigen::Vector3d& frame_offset, ThreadPool& pool) const;
+  // The vertices (in order) that, less `frame_offset` (how far the frame of
+  // build() has moved since), have left the boxes build() or repair() gave
+  // them (or strayed from their paths in time), into *out: their count, or most + 1
+  // (and that many listed) when more than `most` have.
+  // `since_search`: seconds since the search, for the paths in time.
+  int escaped(const std::vector<Eigen::Vector3d>& x, const Eigen::Vector3d& frame_offset, ThreadPool& pool, int most,
+              std::vector<int>* out, double since_search = 0.0) const;
+
+  // Instead of a new search, when only a few vertices have left their
+  // boxes: gives each vertex in `moved` (sorted) a new box, from where it is
+  // now (x less `frame_offset`) to x_end (in the frame of the last search),
+  // grown by that search's pad, and lists the pairs it and its triangles and
+  // edges can now make, after the others (x_end is given for every vertex:
+  // the narrow phase weighs each pair's relative motion). False (and nothing done that a
+  // build() would not redo) when a search is the better way: a new box
+  // spanning too many cells, or more pairs added by repairs since the last
+  // search than that search's list can take in one serial group.
+  // With paths in time, each moved vertex's runs from now (`since_search`)
+  // to x_end at `path_end` (both in seconds since the search).
+  bool repair(const std::vector<Eigen::Vector3d>& x, const Eigen::Vector3d& frame_offset,
+              const std::vector<Eigen::Vector3d>& x_end, const std::vector<int>& moved,
+              const std::vector<std::array<int, 3>>& triangles, double since_search = 0.0, double path_end = 0.0);
 
   // One Gauss–Seidel pass over the pairs: pushes vertex and triangle apart to
   // `thickness` along the remembered side, with Coulomb friction `mu` against
@@ -95,6 +124,7 @@ class SelfCollision {
   const std::vector<EdgeEdgeContact>& edge_contacts() const { return edge_contacts_; }
   const std::vector<std::array<int, 2>>& edges() const { return edges_; }
   int builds() const { return builds_; }
+  int repairs() const { return repairs_; }
   int patches() const { return static_cast<int>(patches_.size()); }
   int smooth_skips() const { return smooth_skips_; }
 
@@ -156,6 +186,22 @@ class SelfCollision {
   std::vector<std::vector<VertexTriangleContact>> per_thread_;
   std::vector<int> neighbour_offsets_, neighbours_;  // each vertex's neighbours along an edge (CSR, sorted)
   int builds_ = 0;
+  // For repair(): the last search's pad, thickness and box scale, the pairs
+  // repairs have added since, and what it looks up (build_patches()).
+  double pad_ = 0.0, thickness_ = 0.0, inv_box_size_ = 0.0;
+  // Each vertex's path in time (build()): from, to, and the seconds since
+  // the search at which it is at each; none unless timed_.
+  bool timed_ = false;
+  std::vector<Eigen::Vector3d> path_from_, path_to_;
+  std::vector<std::array<double, 2>> path_times_;
+  Eigen::Vector3d on_path(int v, double since_search) const;
+  size_t repaired_pairs_ = 0;
+  int repairs_ = 0;
+  std::vector<int> triangle_patch_, triangle_entry_, edge_patch_;
+  std::vector<std::array<int, 3>> triangle_edges_;
+  std::vector<int> vertex_triangle_offsets_, vertex_triangles_;  // CSR
+  std::vector<int> vertex_edge_offsets_, vertex_edges_;          // CSR
+  std::vector<int> patch_vertex_offsets_, patch_vertices_;       // the vertices each patch owns (CSR)
 };
 
 }  // namespace drape::runtime

@@ -4,6 +4,7 @@
 #include <map>
 #include <random>
 #include <set>
+#include <tuple>
 
 #include <gtest/gtest.h>
 
@@ -206,6 +207,23 @@ static double vertex_triangle_gap(const std::vector<Eigen::Vector3d>& x, int p, 
   return (x[static_cast<size_t>(p)] - (b[0] * x[tri[0]] + b[1] * x[tri[1]] + b[2] * x[tri[2]])).norm();
 }
 
+// By brute force, every vertex of one sheet within `thickness` of a
+// triangle of the other (the first sheet's vertices are those below
+// `first_sheet`), as (vertex, triangle, gap).
+static std::vector<std::tuple<int, int, double>> close_pairs_across(const std::vector<Eigen::Vector3d>& x,
+                                                                    const std::vector<std::array<int, 3>>& tris,
+                                                                    int first_sheet, double thickness) {
+  std::vector<std::tuple<int, int, double>> close;
+  for (int p = 0; p < static_cast<int>(x.size()); ++p)
+    for (int t = 0; t < static_cast<int>(tris.size()); ++t) {
+      const auto& tri = tris[static_cast<size_t>(t)];
+      if ((p < first_sheet) == (tri[0] < first_sheet)) continue;  // the same sheet
+      const double apart = vertex_triangle_gap(x, p, tri);
+      if (apart < thickness) close.emplace_back(p, t, apart);
+    }
+  return close;
+}
+
 // The candidate search lists each (vertex, triangle) pair once, however
 // the hash's buckets fall (a triangle whose own cells share a bucket is in
 // that bucket twice): a crumpled 20 x 20 sheet, one vertex in five about to
@@ -271,17 +289,12 @@ TEST(SelfContactSearch, FindsEveryPairOfLayersWithinTheThickness) {
     std::vector<std::pair<int, int>> listed;
     for (const auto& c : search.contacts()) listed.emplace_back(c.vertex, c.triangle);
     std::sort(listed.begin(), listed.end());
-    for (int p = 0; p < static_cast<int>(x.size()); ++p)
-      for (int t = 0; t < static_cast<int>(tris.size()); ++t) {
-        const auto& tri = tris[static_cast<size_t>(t)];
-        if ((p < n * n) == (tri[0] < n * n)) continue;  // the same sheet
-        const double apart = vertex_triangle_gap(x, p, tri);
-        if (apart >= thickness) continue;
-        ++close_pairs;
-        EXPECT_TRUE(std::binary_search(listed.begin(), listed.end(), std::make_pair(p, t)))
-            << "vertex " << p << " and triangle " << t << " are " << apart * 1000 << " mm apart and not paired, trial "
-            << trial;
-      }
+    for (const auto& [p, t, apart] : close_pairs_across(x, tris, n * n, thickness)) {
+      ++close_pairs;
+      EXPECT_TRUE(std::binary_search(listed.begin(), listed.end(), std::make_pair(p, t)))
+          << "vertex " << p << " and triangle " << t << " are " << apart * 1000 << " mm apart and not paired, trial "
+          << trial;
+    }
   }
   EXPECT_GT(close_pairs, 2000);
 }
@@ -347,6 +360,66 @@ TEST(SelfContactSearch, SkipsSmoothClothAndFindsBothLayersOfAFold) {
   flat_search.build(flat_x, flat_x, tris, 0.001, thickness, pool);
   EXPECT_TRUE(flat_search.contacts().empty());
   EXPECT_GE(flat_search.smooth_skips(), flat_search.patches());
+}
+
+// A repair pairs the vertices that left their boxes as a new search would:
+// two 21 x 21 sheets 3 cm apart (thickness 3 mm, pad 2 mm), searched while
+// still, so no pair is listed; then a 4 x 4 block of the upper sheet is
+// pressed down to 2 mm over the lower one. Exactly the block has left its
+// boxes; after the repair, every vertex of one sheet within the thickness
+// of a triangle of the other is paired with it, by brute force (the block
+// over the lower sheet's faces, and the lower sheet's vertices under the
+// block's flat middle), each pair once.
+TEST(SelfContactSearch, ARepairPairsTheVerticesThatLeftTheirBoxes) {
+  const int n = 21;
+  const double edge = 0.02, thickness = 0.003;
+  std::vector<Eigen::Vector3d> x;
+  std::vector<std::array<int, 3>> tris;
+  for (int layer = 0; layer < 2; ++layer)
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i) x.emplace_back(edge * i + layer * edge / 3, layer * 0.03, edge * j + layer * edge / 4);
+  for (int layer = 0; layer < 2; ++layer) append_grid_triangles(n, n, layer * n * n, &tris);
+  drape::runtime::ThreadPool pool(2);
+  drape::runtime::SelfCollision search;
+  search.build(x, x, tris, 0.002, thickness, pool);
+  EXPECT_TRUE(search.contacts().empty());
+  std::vector<int> block;
+  for (int j = 8; j < 12; ++j)
+    for (int i = 8; i < 12; ++i) block.push_back(n * n + j * n + i);
+  for (int p : block) x[static_cast<size_t>(p)].y() = 0.002;
+  std::vector<int> moved;
+  ASSERT_EQ(search.escaped(x, Eigen::Vector3d::Zero(), pool, 64, &moved), 16);
+  EXPECT_EQ(moved, block);
+  EXPECT_EQ(search.escaped(x, Eigen::Vector3d::Zero(), pool, 10, &moved), 11) << "more than `most`: most + 1";
+  search.escaped(x, Eigen::Vector3d::Zero(), pool, 64, &moved);
+  ASSERT_TRUE(search.repair(x, Eigen::Vector3d::Zero(), x, moved, tris));
+  EXPECT_EQ(search.repairs(), 1);
+  std::vector<int> still;
+  EXPECT_EQ(search.escaped(x, Eigen::Vector3d::Zero(), pool, 64, &still), 0);
+  std::vector<std::pair<int, int>> listed;
+  for (const auto& c : search.contacts()) listed.emplace_back(c.vertex, c.triangle);
+  std::sort(listed.begin(), listed.end());
+  EXPECT_EQ(std::adjacent_find(listed.begin(), listed.end()), listed.end()) << "a pair listed twice";
+  for (const auto& c : search.contacts()) EXPECT_NE(c.side, 0.0) << "nothing to let go";
+  int close_pairs = 0, lower_vertices = 0;
+  for (const auto& [p, t, apart] : close_pairs_across(x, tris, n * n, thickness)) {
+    ++close_pairs;
+    lower_vertices += p < n * n;
+    EXPECT_TRUE(std::binary_search(listed.begin(), listed.end(), std::make_pair(p, t)))
+        << "vertex " << p << " and triangle " << t << " are " << apart * 1000 << " mm apart and not paired";
+  }
+  EXPECT_GE(close_pairs, 16);
+  EXPECT_GT(lower_vertices, 0);
+  // Each pair across the sheets remembers the block on top: an upper
+  // vertex above the lower sheet's faces, a lower vertex under the block's.
+  for (const auto& c : search.contacts()) {
+    const auto& tri = tris[static_cast<size_t>(c.triangle)];
+    if ((c.vertex < n * n) == (tri[0] < n * n)) continue;
+    const Eigen::Vector3d normal = (x[static_cast<size_t>(tri[1])] - x[static_cast<size_t>(tri[0])])
+                                       .cross(x[static_cast<size_t>(tri[2])] - x[static_cast<size_t>(tri[0])]);
+    if (std::abs(normal.normalized().y()) < 0.99) continue;  // the block's sloping sides
+    EXPECT_GT(c.side * normal.y() * (c.vertex >= n * n ? 1.0 : -1.0), 0.0) << "vertex " << c.vertex << ", triangle " << c.triangle;
+  }
 }
 
 namespace drape::runtime {
@@ -433,6 +506,63 @@ TEST(SelfContactSearch, PairsBoundaryEdgesWithTheEdgesTheyCross) {
   EXPECT_TRUE(without.edge_contacts().empty());
 }
 
+// With paths in time (build()'s path_seconds), a vertex has escaped once
+// it is more than the pad from where its path puts it, though still inside
+// its box: a sheet searched moving 10 cm along x over a second, looked at
+// half a second on. On its way (5 cm along) none has escaped; left where
+// it started, inside its boxes, all have; without paths in time, none.
+TEST(SelfContactSearch, AVertexOffItsPathInTimeHasEscapedThoughInsideItsBox) {
+  const ClothMesh sheet = test::make_sheet(5, 5, 0.2, 0.2, Vector3d::Zero(), Vector3d::UnitX(), Vector3d::UnitZ());
+  const auto& x = sheet.positions;
+  std::vector<Vector3d> x_end, halfway;
+  for (const auto& p : x) {
+    x_end.push_back(p + Vector3d(0.1, 0, 0));
+    halfway.push_back(p + Vector3d(0.05, 0, 0.001));
+  }
+  drape::runtime::ThreadPool pool(2);
+  std::vector<int> out;
+  drape::runtime::SelfCollision timed;
+  timed.build(x, x_end, sheet.triangles, 0.002, 0.003, pool, 1.0);
+  EXPECT_EQ(timed.escaped(halfway, Vector3d::Zero(), pool, 64, &out, 0.5), 0);
+  EXPECT_EQ(timed.escaped(x, Vector3d::Zero(), pool, 64, &out, 0.5), 25);
+  EXPECT_EQ(timed.escaped(x, Vector3d::Zero(), pool, 64, &out, 0.0), 0) << "at the start it is on its path";
+  drape::runtime::SelfCollision boxes;
+  boxes.build(x, x_end, sheet.triangles, 0.002, 0.003, pool);
+  EXPECT_EQ(boxes.escaped(x, Vector3d::Zero(), pool, 64, &out, 0.5), 0);
+  EXPECT_EQ(boxes.escaped(halfway, Vector3d::Zero(), pool, 64, &out, 0.5), 0);
+}
+
+// A repair pairs the edges of the vertices that left their boxes: the two
+// crossing strips searched 2 cm apart (no pair), then strip B let down to
+// 2 mm over A. Every pair of edges that a search at the new place lists is
+// listed by the repair, with its normal pointing up from A to B.
+TEST(SelfContactSearch, ARepairPairsTheEdgesOfTheVerticesThatLeftTheirBoxes) {
+  const double thickness = 0.003;
+  const CrossingStrips apart = crossing_strips(0.02);
+  const CrossingStrips close = crossing_strips(0.002);
+  const auto& tris = apart.mesh.triangles;
+  drape::runtime::ThreadPool pool(2);
+  drape::runtime::SelfCollision search;
+  search.build(apart.mesh.positions, apart.mesh.positions, tris, 0.001, thickness, pool);
+  ASSERT_TRUE(search.edge_contacts().empty());
+  const auto& x = close.mesh.positions;
+  std::vector<int> moved;
+  ASSERT_EQ(search.escaped(x, Eigen::Vector3d::Zero(), pool, 64, &moved), static_cast<int>(x.size()) - apart.a_vertices);
+  ASSERT_TRUE(search.repair(x, Eigen::Vector3d::Zero(), x, moved, tris));
+  drape::runtime::SelfCollision fresh;
+  fresh.build(x, x, tris, 0.001, thickness, pool);
+  ASSERT_FALSE(fresh.edge_contacts().empty());
+  std::set<std::pair<int, int>> listed;
+  for (const auto& c : search.edge_contacts()) {
+    EXPECT_TRUE(listed.insert(std::minmax(c.edge_a, c.edge_b)).second) << "a pair listed twice";
+    const double up = search.edges()[static_cast<size_t>(c.edge_a)][0] >= apart.a_vertices ? 1.0 : -1.0;
+    EXPECT_GT(up * c.normal.y(), 0.99);
+  }
+  for (const auto& c : fresh.edge_contacts())
+    EXPECT_TRUE(listed.count(std::minmax(c.edge_a, c.edge_b)))
+        << "edges " << c.edge_a << " and " << c.edge_b << " listed by a search, not by the repair";
+}
+
 // Over a sharp crease a sheet's edges can pass through another sheet with
 // no vertex near a face: sheet A folded into a roof (a right angle at its
 // ridge, one long edge), sheet B flat 2 mm over the ridge (thickness
@@ -486,12 +616,18 @@ TEST(SelfContactSearch, PairsTheEdgesThatCrossASharpCrease) {
 // at its four end vertices 20 cm up, strip B falls onto it from 2 cm above
 // and hangs over it. With the boundary's edge–edge pairs turned off, the
 // same strip falls straight through, which is what the pairs are for.
+// With repairs on (SolverOptions::self_contact_repair_most), the same:
+// the strip's vertices leave their paths as it drapes, and the repairs
+// that list their pairs again keep it on top (a repair that kept a pair
+// found where a vertex was beside A's faces pushed it back through A once
+// it had gone round A's edge and under them).
 TEST(Layers, AStripDroppedAcrossAnotherStaysOnTopWhereOnlyTheirEdgesMeet) {
-  for (const bool edge_edge : {true, false}) {
+  for (const auto& [edge_edge, repair_most] : {std::pair{true, 0}, std::pair{false, 0}, std::pair{true, 64}}) {
     CrossingStrips strips = crossing_strips(0.02);
     for (auto& p : strips.mesh.positions) p.y() += 0.2;
     SolverOptions opt;
     opt.edge_edge_at_boundary = opt.edge_edge_at_creases = edge_edge;
+    opt.self_contact_repair_most = repair_most;
     ClothSolver s(strips.mesh, test::cotton(), opt);
     // A's ends: the first and last vertex of each of its two rows.
     for (int node : {0, 5, 6, 11})
@@ -513,6 +649,8 @@ TEST(Layers, AStripDroppedAcrossAnotherStaysOnTopWhereOnlyTheirEdgesMeet) {
       EXPECT_GT(s.stats().edge_edge_pairs, 0);
       // It hangs over A: its ends have fallen well below the crossing.
       EXPECT_LT(s.positions()[static_cast<size_t>(strips.a_vertices)].y(), a_mid - 0.03);
+      if (repair_most > 0) EXPECT_GT(s.stats().collision_repairs, 0);
+      else EXPECT_EQ(s.stats().collision_repairs, 0);
     } else {
       EXPECT_LT(b_mid, a_mid - 0.05) << "without edge–edge pairs B should have fallen through A";
     }
