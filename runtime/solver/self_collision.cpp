@@ -196,7 +196,7 @@ void SelfCollision::build_patches(const std::vector<std::array<int, 3>>& triangl
 
   // What a repair (below) looks up: each triangle's patch and place in the
   // entries, each edge's patch, each triangle's edges, each vertex's
-  // triangles and edges, each patch's vertices.
+  // triangles, each patch's vertices.
   triangle_patch_.assign(static_cast<size_t>(nt), -1);
   triangle_entry_.assign(static_cast<size_t>(nt), -1);
   for (int id = 0; id < np; ++id)
@@ -226,7 +226,6 @@ void SelfCollision::build_patches(const std::vector<std::array<int, 3>>& triangl
           triangle_edges_[static_cast<size_t>(t)][static_cast<size_t>(k)] = e;
     }
   to_csr(triangles_at, &vertex_triangle_offsets_, &vertex_triangles_);
-  to_csr(edges_at, &vertex_edge_offsets_, &vertex_edges_);
   to_csr(owned, &patch_vertex_offsets_, &patch_vertices_);
 }
 

@@ -200,7 +200,6 @@ class SelfCollision {
   std::vector<int> triangle_patch_, triangle_entry_, edge_patch_;
   std::vector<std::array<int, 3>> triangle_edges_;
   std::vector<int> vertex_triangle_offsets_, vertex_triangles_;  // CSR
-  std::vector<int> vertex_edge_offsets_, vertex_edges_;          // CSR
   std::vector<int> patch_vertex_offsets_, patch_vertices_;       // the vertices each patch owns (CSR)
 };
 
