@@ -134,6 +134,14 @@ constexpr double kWrapSecondsPerTurn = 2.5;
 // round (round the body, not down it) gets a warning (D0509).
 constexpr double kTuckAtReach = 0.15;
 
+// A tuck at a place where cloth is already tucked in (and held) goes in
+// this far beside it, centre to centre, on its own cloth's side: two grips
+// pinned at one point hold two layers of cloth where there is room for one.
+// (Both of the Kshatriya dhoti's knots went to the front of the waist: the
+// cloth round them was flung at up to 40 m/s, a draft took 120 s instead of
+// 40, and the cloth still moved at the end.)
+constexpr double kTuckBeside = 0.05;
+
 // How far out from the body a `pass` lays the top of the end at its place
 // (two thicknesses and a centimetre: clear of the cloth already there).
 constexpr double kPassLaidOut(double thickness) { return thickness * 2 + 0.01; }
@@ -305,6 +313,12 @@ class Compiler {
   void end_holds(const std::vector<int>& nodes, const std::string& garment, double t, const SourceFile& f, Span span,
                  bool include_tucks);
   Vec3 centre(const Selection& s) const;
+  // Where a tuck of cloth coming from `from` goes in, for one aimed at `to`
+  // (`thick` out from the body, which has the normal `normal` there) at
+  // time `start`: beside the tucks of the same garment still held within
+  // kTuckBeside of it, or `to` itself.
+  Vec3 beside_held_tucks(const std::string& garment, Vec3 to, const Vec3& from, const Vec3& normal, double thick,
+                         double start) const;
   // The turn of a thrown grip (see `throw`), or nullopt where it is undefined.
   std::optional<Eigen::Matrix3d> turn_of_throw(const GarmentState& g, const Selection& subject, const Vec3& from,
                                                const Vec3& to, const Vec3& over) const;
@@ -456,6 +470,40 @@ std::optional<Eigen::Matrix3d> Compiler::turn_of_throw(const GarmentState& g, co
   const auto f0 = frame(from, rest, face), f1 = frame(to, over, std::nullopt);
   if (!f0 || !f1) return std::nullopt;
   return Eigen::Matrix3d(*f1 * f0->transpose());
+}
+
+Vec3 Compiler::beside_held_tucks(const std::string& garment, Vec3 to, const Vec3& from, const Vec3& normal,
+                                 double thick, double start) const {
+  // Sideways round the body: level, across the normal.
+  Vec3 across = normal.cross(Vec3::UnitY());
+  if (across.norm() < 1e-6) across = Vec3::UnitX();
+  across.normalize();
+  // Each tuck it moves away from may put it beside another (three knots in
+  // a row): a few rounds settle it.
+  for (int round = 0; round < 4; ++round) {
+    bool moved = false;
+    for (const auto& pt : tracks_) {
+      const sched::Track& held = pt.track;
+      if (held.kind != sched::TrackKind::Tuck || held.garment != garment || held.waypoints.empty() ||
+          held.release <= start)
+        continue;
+      const Vec3& there = held.waypoints.back();
+      if ((to - there).norm() >= kTuckBeside) continue;
+      // To the side its own cloth comes from, and failing that away from
+      // the one already there.
+      double side = (from - there).dot(across);
+      if (std::abs(side) < 1e-6) side = (to - there).dot(across);
+      const double sign = side < 0.0 ? -1.0 : 1.0;
+      to += across * (sign * kTuckBeside - (to - there).dot(across));
+      // Back onto the body, `thick` out from it.
+      Vec3 n;
+      const double d = body_->signed_distance(to, &n);
+      if (std::isfinite(d) && n.norm() > 0.5) to += n.normalized() * (thick - d);
+      moved = true;
+    }
+    if (!moved) break;
+  }
+  return to;
 }
 
 Vec3 Compiler::centre(const Selection& s) const {
@@ -2768,7 +2816,12 @@ ActionResult Compiler::action(const ast::Action& a, ActionContext ctx) {
         hands_free_after = true;
         break;
       }
-      t.waypoints = paths::straight(*body_, from, target_lm->point + target_lm->normal * 0.04, clearance);
+      {
+        const Vec3 aimed = to;
+        to = beside_held_tucks(g->name, to, from, target_lm->normal, thick * 1.5, start);
+        const Vec3 approach = target_lm->point + target_lm->normal * 0.04 + (to - aimed);
+        t.waypoints = paths::straight(*body_, from, approach, clearance);
+      }
       t.waypoints.push_back(to);
       gather(0.25);
       hands_free_after = true;

@@ -541,6 +541,50 @@ TEST(Placement, PleatsOverAWrapStandOutsideItAndAreTuckedWhereTheyLie) {
   EXPECT_LT(bare_tuck->waypoints.back().z(), first_track(*bare.schedule, "pleat")->waypoints.back().z());
 }
 
+// Two knots tucked in at one place go in side by side, not on top of each
+// other (two grips pinned at one point hold two layers where there is room
+// for one): the second a tuck's spacing from the first, on its own cloth's
+// side, at the body. A knot tucked in alone goes where it is told.
+TEST(Placement, ASecondTuckAtOnePlaceGoesInBesideTheFirst) {
+  const std::string start =
+      "garment dhoti = rectangle(4.5 m, 0.8 m)\n  resolution 5 cm\n"
+      "place dhoti around waist\n"
+      "select left_knot = dhoti.node(along: dhoti.edge.top, from: dhoti.corner.top_left, distance: 1.5 m)\n"
+      "select right_knot = dhoti.node(along: dhoti.edge.top, from: dhoti.corner.top_right, distance: 1.5 m)\n"
+      "tuck left_knot at waist.front\n";
+  auto one = compile_text(start);
+  auto two = compile_text(start + "tuck right_knot at waist.front\n");
+  ASSERT_TRUE(one.schedule) << one.diagnostics;
+  ASSERT_TRUE(two.schedule) << two.diagnostics;
+  const auto alone = tracks_of(*one.schedule, "tuck");
+  const auto both = tracks_of(*two.schedule, "tuck");
+  ASSERT_EQ(alone.size(), 1u);
+  ASSERT_EQ(both.size(), 2u);
+  ASSERT_FALSE(alone[0]->waypoints.empty());
+  ASSERT_FALSE(both[0]->waypoints.empty());
+  ASSERT_FALSE(both[1]->waypoints.empty());
+  const Eigen::Vector3d first = both[0]->waypoints.back(), second = both[1]->waypoints.back();
+  // The first is where a tuck alone goes: at the front of the waist.
+  EXPECT_EQ(first, alone[0]->waypoints.back());
+  EXPECT_NEAR(first.x(), 0.0, 1e-9);
+  // The second is 5 cm round the waist from it (the toy's waist is a
+  // cylinder of radius 15 cm: along the chord, a hair less), on the side its
+  // cloth comes from, at the body.
+  EXPECT_NEAR((second - first).norm(), 0.05, 0.002);
+  EXPECT_NEAR(second.y(), first.y(), 1e-3);
+  Eigen::Vector3d cloth = Eigen::Vector3d::Zero();
+  for (int n : both[1]->nodes) cloth += two.schedule->garments[0].initial_positions[static_cast<size_t>(n)];
+  cloth /= static_cast<double>(both[1]->nodes.size());
+  EXPECT_GT((second.x() - first.x()) * (cloth.x() - first.x()), 0.0) << cloth.transpose();
+  testing::ToyBody body;
+  EXPECT_NEAR(body.signed_distance(second, nullptr), body.signed_distance(first, nullptr), 1e-4);
+  // It comes in to it straight, as the first comes in to its place.
+  ASSERT_GE(both[1]->waypoints.size(), 2u);
+  const Eigen::Vector3d in = both[1]->waypoints.back() - both[1]->waypoints[both[1]->waypoints.size() - 2];
+  const Eigen::Vector3d in_first = both[0]->waypoints.back() - both[0]->waypoints[both[0]->waypoints.size() - 2];
+  EXPECT_NEAR(in.normalized().dot(in_first.normalized()), 1.0, 0.05);
+}
+
 // A hem wound round one and a half times (the lungi's: its end wrapped on
 // over the band) folds up without one turn passing through the other. The
 // turn outside goes up first while the turn under it waits; that one then
