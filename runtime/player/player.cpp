@@ -280,6 +280,9 @@ bool Play(const sched::Schedule& schedule, const Collider& body, PatternSource& 
     case Quality::Normal: so.min_substeps = 4; so.max_substeps = 48; break;
     case Quality::High: so.min_substeps = 8; so.max_substeps = 96; break;
   }
+  // How deep an overlap one self-contact pair undoes in a substep
+  // (SolverOptions::self_contact_push_substeps says why draft differs).
+  so.self_contact_push_substeps = options.quality == Quality::Draft ? 4.0 : 2.0;
   std::vector<Eigen::Vector2d> rest_uv = mesh.rest_uv;
   std::vector<std::array<int, 3>> tris = mesh.triangles;
   ClothSolver solver(std::move(mesh), to_solver(mat), so);

@@ -510,7 +510,7 @@ void ClothSolver::Impl::settle_strain() {
   body_contact();
   if (opt.self_collision)
     self.project(x, x_prev, contact_inv_mass, mesh.triangles, self_thickness(), mat.friction,
-                 self_thickness() + 4.0 * substep_displacement(), pool);
+                 self_thickness() + opt.self_contact_push_substeps * substep_displacement(), pool);
 }
 
 void ClothSolver::Impl::substep(double h, double frac_end, bool last) {
@@ -769,7 +769,7 @@ void ClothSolver::Impl::substep(double h, double frac_end, bool last) {
     int active = 0;
     for (int it = 0; it < std::max(1, opt.self_collision_iterations); ++it)
       active = self.project(x, x_prev, contact_inv_mass, tris, self_thickness(), mat.friction,
-                            self_thickness() + 4.0 * substep_displacement(), pool);
+                            self_thickness() + opt.self_contact_push_substeps * substep_displacement(), pool);
     stats.active_self_contacts = active;
   }
   clock.lap(&sec.self_contact);

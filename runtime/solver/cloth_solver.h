@@ -56,6 +56,16 @@ struct SolverOptions {
   // ½ ρ_air C_d |v_n| v_n (N/m²), ρ_air = 1.2 kg/m³; 0 turns it off.
   double air_drag = 1.0;
   int self_collision_iterations = 1;  // Jacobi passes of the self-contact projection per substep
+  // The deepest overlap one self-contact pair undoes in a substep: the
+  // thickness and this many substeps' largest motion (the allowed
+  // displacement); the rest is left to the next substeps. A vertex moves at
+  // most twice that. `drape run` takes 2 at normal and high quality, where
+  // the extra reach only flung cloth (the monk sari at its own 2 cm: 448
+  // crossing pairs and 110–129 s with 4, 191 and 71 s with 2), and keeps 4
+  // at draft, whose few substeps a step leave more undone (with 2 the
+  // Kshatriya's and the tucked-back dhoti's fronts came open at 5–6 cm);
+  // docs/solver.md, "How far one pair pushes".
+  double self_contact_push_substeps = 4.0;
   BendingModel bending_model = BendingModel::kDihedral;
   int bending_iterations = 1;  // XPBD passes of the bending constraints per substep
   // Self-contact keeps layers max(thickness, this × mean edge length) apart.
