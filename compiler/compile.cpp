@@ -139,7 +139,7 @@ constexpr double kTuckAtReach = 0.15;
 // pinned at one point hold two layers of cloth where there is room for one.
 // (Both of the Kshatriya dhoti's knots went to the front of the waist: the
 // cloth round them was flung at up to 40 m/s, a draft took 120 s instead of
-// 40, and the cloth still moved at the end.)
+// 50, and the cloth still moved at the end.)
 constexpr double kTuckBeside = 0.05;
 
 // How far out from the body a `pass` lays the top of the end at its place
@@ -484,8 +484,9 @@ Vec3 Compiler::beside_held_tucks(const std::string& garment, Vec3 to, const Vec3
     bool moved = false;
     for (const auto& pt : tracks_) {
       const sched::Track& held = pt.track;
-      if (held.kind != sched::TrackKind::Tuck || held.garment != garment || held.waypoints.empty() ||
-          held.release <= start)
+      // What a `tuck` tucked in (not a waistband's hold), still held.
+      if (held.kind != sched::TrackKind::Tuck || held.verb != "tuck" || held.garment != garment ||
+          held.waypoints.empty() || held.release <= start)
         continue;
       const Vec3& there = held.waypoints.back();
       if ((to - there).norm() >= kTuckBeside) continue;
