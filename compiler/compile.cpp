@@ -213,6 +213,7 @@ struct GarmentState {
     double v_top = 0;
     double opening = 0;  // angle of the opening at the front
     Vec3 lean = Vec3::Zero();  // the centre's move (x, z) for each metre below the top edge
+    std::vector<sched::BandRow> fit;  // its fit to the body below the ring (empty: a straight tube)
   };
   std::optional<RingBand> ring_band;
   // Nodes a wrap laid on round the band that nothing has moved since: a
@@ -332,7 +333,12 @@ class Compiler {
   bool lay_wrap(const ast::Action& a, const Selection& subject, GarmentState& g, const std::string& ring_name,
                 double turns, double start, double dur, const SourceFile& f, ActionResult* res);
   sched::SourceRef ref(const SourceFile& f, Span span) const;
+  // Whether the script goes on to wrap `garment` round `ring` and tuck the
+  // end in (`wrap ... around RING ... then tuck`): what holds a band drawn
+  // in to the body there (place() fits it only then).
+  bool wrapped_and_tucked(const std::string& garment, const std::string& ring) const;
 
+  const ast::File* file_ = nullptr;  // the script being compiled (run())
   BodySource& bodies_;
   PatternSource& patterns_;
   const CompileOptions& opt_;
@@ -1890,6 +1896,60 @@ double time_at_fraction(double start, double end, double fraction) {
   return start + (end - start) * hi;
 }
 
+// A band `depth` deep hung from `ring` as a straight tube of half-axes
+// (rx, rz) (wide enough for every ring it hangs past, clearance included),
+// fitted to the body: each row is drawn in (the tube's ellipse scaled about
+// the ring's centre, leaning with `lean`) as far as it stays half the
+// clearance out of the body, as a dresser draws a wrap in at the waist,
+// where it is gathered, and lets it fall straight from the hips down.
+// No row is narrower than one above it, the cloth slopes in by at most
+// kMaxFitSlope, and no row is drawn in to less than kLeastFit of the tube.
+// Empty where the tube needs no fitting (it is drawn in by under 1 %).
+std::vector<sched::BandRow> fit_band_to_body(const BodyInfo& body, const Landmark& ring, double rx, double rz,
+                                             const Vec3& lean, double depth, double clearance) {
+  constexpr double kRowStep = 0.02, kScaleStep = 0.01, kLeastFit = 0.55, kMaxFitSlope = 0.6;
+  const int rows = std::max(1, static_cast<int>(std::ceil(depth / kRowStep)));
+  const double mean_r = 0.5 * (rx + rz);
+  std::vector<sched::BandRow> fit(static_cast<size_t>(rows) + 1);
+  for (int i = 0; i <= rows; ++i) fit[static_cast<size_t>(i)] = {std::min(depth, i * kRowStep), 1.0, std::min(depth, i * kRowStep)};
+  auto clear = [&](double scale, double cloth_depth, double fall) {
+    for (int k = 0; k < 36; ++k) {
+      const double th = 2 * std::numbers::pi * k / 36;
+      const Vec3 p = ring.ring_center + lean * cloth_depth +
+                     Vec3((scale * rx - 0.5 * clearance) * std::sin(th), -fall, (scale * rz - 0.5 * clearance) * std::cos(th));
+      if (p.y() > 0.15 && body.signed_distance(p, nullptr) < 0) return false;
+    }
+    return true;
+  };
+  // Twice: the rows' heights depend on how far the rows above slope in.
+  for (int pass = 0; pass < 2; ++pass) {
+    std::vector<double> scale(fit.size(), 1.0);
+    for (size_t i = 0; i < fit.size(); ++i) {
+      double k = 1.0;
+      while (k - kScaleStep >= kLeastFit - 1e-9 && clear(k - kScaleStep, fit[i].depth, fit[i].fall)) k -= kScaleStep;
+      scale[i] = k;
+    }
+    for (size_t i = 1; i < fit.size(); ++i) scale[i] = std::max(scale[i], scale[i - 1]);
+    // From its widest row down (the hips) it is the tube.
+    const size_t widest = static_cast<size_t>(std::max_element(scale.begin(), scale.end()) - scale.begin());
+    for (size_t i = widest; i < fit.size(); ++i) scale[i] = 1.0;
+    for (size_t i = fit.size() - 1; i-- > 0;)
+      scale[i] = std::max(scale[i], scale[i + 1] - (fit[i + 1].depth - fit[i].depth) * kMaxFitSlope / mean_r);
+    double fall = 0;
+    for (size_t i = 0; i < fit.size(); ++i) {
+      if (i > 0) {
+        const double step = fit[i].depth - fit[i - 1].depth;
+        const double in = mean_r * (scale[i] - scale[i - 1]);
+        fall += std::sqrt(std::max(0.0, step * step - in * in));
+      }
+      fit[i].scale = scale[i];
+      fit[i].fall = fall;
+    }
+  }
+  if (fit.front().scale > 0.99) return {};
+  return fit;
+}
+
 }  // namespace
 
 void Compiler::place(const ast::Action& a, const Selection& subject, const SourceFile& f) {
@@ -1994,6 +2054,13 @@ void Compiler::place(const ast::Action& a, const Selection& subject, const Sourc
     }
     rx += clearance;
     rz += clearance;
+    std::vector<sched::BandRow> fit;
+    // Drawn in to the body only where a tucked wrap will hold it there: a
+    // band drawn in and let go springs back out to the tube, pushing what
+    // lies over it away (the monk sari's end came off the shoulder, the
+    // tucked-back dhoti's front came open).
+    if (flare == 0 && wrapped_and_tucked(g->name, ring_name))
+      fit = fit_band_to_body(*body_, *ring, rx, rz, lean, hi.y() - lo.y(), clearance);
     double perim = std::numbers::pi * (3 * (rx + rz) - std::sqrt((3 * rx + rz) * (rx + 3 * rz)));
     double length = hi.x() - lo.x();
     double band = std::min(length, 0.85 * perim);
@@ -2059,12 +2126,21 @@ void Compiler::place(const ast::Action& a, const Selection& subject, const Sourc
       rb.v_top = lo.y();
       rb.opening = 2 * gap;
       rb.lean = lean;
+      rb.fit = fit;
       g->ring_band = rb;
     }
     for (size_t i = 0; i < n; ++i) {
       Vec2 uv = pat.node_uv(i);
       double v = uv.y() - lo.y();
       double drop = v * std::cos(flare), grow = v * std::sin(flare);
+      // A fitted band's row: its ellipse scaled about the ring's centre, and
+      // the height it falls to (a flared band is not fitted).
+      const sched::BandRow row = sched::band_row_at(fit, drop);
+      auto fitted = [&](Vec3 q) {
+        const Vec3 o = ring->ring_center;
+        return Vec3(o.x() + row.scale * (q.x() - o.x()), q.y(), o.z() + row.scale * (q.z() - o.z()));
+      };
+      const double fall = row.fall;
       const double ratio = (rx + rz) / (rx + rz + 2 * grow);  // row perimeter against the top's, near enough
       const double half = band / 2 * ratio;                    // half the row's band, in top-row arc length
       double s = s_mid + (uv.x() - u_mid) * ratio;
@@ -2076,7 +2152,7 @@ void Compiler::place(const ast::Action& a, const Selection& subject, const Sourc
         Vec3 tan;
         const bool before = s < s_mid - half;
         ellipse_at(before ? s_mid - band / 2 : s_mid + band / 2, 0.0, &tan);
-        Vec3 e = ellipse_at(before ? s_mid - half : s_mid + half, grow, nullptr);
+        Vec3 e = fitted(ellipse_at(before ? s_mid - half : s_mid + half, grow, nullptr));
         double out = std::abs(uv.x() - u_mid) - band / 2;
         Vec3 dir = before ? Vec3(-tan) : tan;
         dir.y() = 0;
@@ -2086,11 +2162,11 @@ void Compiler::place(const ast::Action& a, const Selection& subject, const Sourc
         if (v <= 1e-9) free_end_top.push_back(static_cast<int>(i));
         // Let go, it hangs from the band's end, the rest on the ground.
         const double ground = g->setup.material.thickness * 2 + 0.005;
-        const double hang = std::max(0.0, std::min(std::max(0.0, out), e.y() - drop - ground));
+        const double hang = std::max(0.0, std::min(std::max(0.0, out), e.y() - fall - ground));
         Vec3 along_floor = d2;
         along_floor.y() = 0;
         Vec3 fell = e + along_floor.normalized() * (std::max(0.0, out) - hang);
-        fell.y() = std::max(ground, e.y() - drop - hang);
+        fell.y() = std::max(ground, e.y() - fall - hang);
         fell += lean * drop;
         if (g->fallen.size() != n) {
           g->fallen.assign(n, Vec3::Zero());
@@ -2100,9 +2176,9 @@ void Compiler::place(const ast::Action& a, const Selection& subject, const Sourc
         // (A node at the band's very end, out by a rounding error, is the band's.)
         g->free_end[i] = out > 1e-6 ? (before ? 1 : 2) : 0;
       } else {
-        p = ellipse_at(s, grow, nullptr);
+        p = fitted(ellipse_at(s, grow, nullptr));
       }
-      p.y() -= drop;
+      p.y() -= fall;
       p += lean * drop;
       pos[i] = p;
     }
@@ -2254,6 +2330,7 @@ bool Compiler::lay_wrap(const ast::Action& a, const Selection& subject, GarmentS
   lay.direction = low ? -1 : 1;
   lay.opening = rb.opening;
   lay.lean = rb.lean;
+  lay.fit = rb.fit;
   // Far enough apart that the layers never touch as they are laid, and
   // close enough to look wound, not coiled. The solver keeps cloth apart by
   // its thickness but at least 0.15 of the mean edge (a coarse mesh's edges
@@ -3352,7 +3429,33 @@ void Compiler::expect(const ast::ExpectDecl& e, Span span, const SourceFile& f) 
   }
 }
 
+bool Compiler::wrapped_and_tucked(const std::string& garment_name, const std::string& ring) const {
+  if (!file_) return false;
+  auto names = [](const ast::Expr* e) -> const ast::Name* { return e ? std::get_if<ast::Name>(&e->node) : nullptr; };
+  auto matches = [&](const ast::Action& a) {
+    if (a.verb != ast::Verb::Wrap || !a.then || a.then->verb != ast::Verb::Tuck) return false;
+    const ast::Name* subject = names(a.subject.get());
+    const ast::Clause* around = clause(a, "around");
+    const ast::Name* round = names(around ? around->value.get() : nullptr);
+    if (!subject || !round || round->parts.size() != 1 || round->parts[0].text != ring) return false;
+    const std::string& root = subject->parts[0].text;
+    if (root == garment_name) return true;
+    // A selection declared before this point (`select end = lungi.corner.top_left`).
+    auto it = symbols_.find(root);
+    return it != symbols_.end() && it->second.kind == Symbol::Kind::Select &&
+           it->second.value.kind == Value::Kind::Selection && it->second.value.selection.garment == garment_name;
+  };
+  for (const auto& st : file_->statements) {
+    if (const auto* a = std::get_if<ast::Action>(&st.node); a && matches(*a)) return true;
+    if (const auto* t = std::get_if<ast::Together>(&st.node))
+      for (const auto& inner : t->body)
+        if (const auto* a = std::get_if<ast::Action>(&inner.node); a && matches(*a)) return true;
+  }
+  return false;
+}
+
 std::optional<sched::Schedule> Compiler::run(const ast::File& file, const SourceFile& source) {
+  file_ = &file;
   out_.source_file = source.path();
   setup_body(file, source);
   if (!body_) return std::nullopt;

@@ -69,6 +69,17 @@ Vec3 trail_point(const Track& track, const TrackPath& path, size_t node, const V
   return path.at(lead - behind) + keep * spread;
 }
 
+BandRow band_row_at(const std::vector<BandRow>& fit, double depth) {
+  if (fit.empty()) return BandRow{depth, 1, depth};
+  if (depth <= fit.front().depth) return BandRow{depth, fit.front().scale, fit.front().fall - (fit.front().depth - depth)};
+  if (depth >= fit.back().depth) return BandRow{depth, fit.back().scale, fit.back().fall + (depth - fit.back().depth)};
+  const auto it = std::lower_bound(fit.begin(), fit.end(), depth, [](const BandRow& r, double d) { return r.depth < d; });
+  const BandRow& b = *it;
+  const BandRow& a = *(it - 1);
+  const double f = (depth - a.depth) / std::max(1e-12, b.depth - a.depth);
+  return BandRow{depth, a.scale + f * (b.scale - a.scale), a.fall + f * (b.fall - a.fall)};
+}
+
 LayPath::LayPath(const Lay& lay) : lay_(lay) {
   // Half a degree a sample; far enough round for ten turns or the whole length.
   const double step = std::numbers::pi / 360;
@@ -91,10 +102,10 @@ double LayPath::growth(double psi) const {
   return lay_.gap * (1 + (psi - lay_.opening) / two_pi);
 }
 
-Vec3 LayPath::point(double psi) const {
+Vec3 LayPath::point(double psi, double scale) const {
   const double th = lay_.start_angle + lay_.direction * psi;
   const double g = growth(psi);
-  return lay_.centre - Vec3((lay_.rx + g) * std::sin(th), 0, (lay_.rz + g) * std::cos(th));
+  return lay_.centre - Vec3((scale * lay_.rx + g) * std::sin(th), 0, (scale * lay_.rz + g) * std::cos(th));
 }
 
 double LayPath::psi_at(double s) const {
@@ -124,9 +135,13 @@ Vec3 LayPath::carry_direction(double laid) const {
 
 Vec3 LayPath::at(double laid, double distance, double drop, double swing) const {
   const double front = std::clamp(laid, 0.0, cum_.back());
+  // Each row on its own ellipse (the fitted band's), at the angle the
+  // straight tube's top row gives its distance: the columns stay upright
+  // and a row narrower than the tube is gathered in.
+  const BandRow row = band_row_at(lay_.fit, drop);
   Vec3 p;
   if (distance <= front) {
-    p = point(psi_at(distance));
+    p = point(psi_at(distance), row.scale);
   } else {
     // Carried flat, on along the spiral's tangent where the laying has got to.
     Vec3 dir = carry_direction(front);
@@ -134,9 +149,9 @@ Vec3 LayPath::at(double laid, double distance, double drop, double swing) const 
       const double c = std::cos(swing), s = std::sin(swing);
       dir = Vec3(c * dir.x() + s * dir.z(), 0, -s * dir.x() + c * dir.z());
     }
-    p = point(psi_at(front)) + dir * (distance - front);
+    p = point(psi_at(front), row.scale) + dir * (distance - front);
   }
-  p.y() -= drop;
+  p.y() -= row.fall;
   p += lay_.lean * drop;
   return p;
 }

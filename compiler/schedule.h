@@ -75,6 +75,21 @@ struct Garment {
 //    the body; the runtime attaches the nodes to the body there.
 enum class TrackKind { Drive, Tuck };
 
+// A band round a ring fitted to the body below it: at `depth` of cloth
+// below the top edge, the band's ellipse is `scale` times the straight
+// tube's (1: the tube, wide enough for every ring it hangs past, the hips;
+// less where the body is narrower, at the waist, where the cloth is
+// gathered in), and that row is `fall` below the top edge (less than its
+// depth where the cloth slopes in). Between samples it is interpolated;
+// below the last the band hangs straight down.
+struct BandRow {
+  double depth = 0;
+  double scale = 1;
+  double fall = 0;
+};
+// The row at `depth` of a fitted band (empty `fit`: the straight tube).
+BandRow band_row_at(const std::vector<BandRow>& fit, double depth);
+
 // A wrap laid on round a ring the way a dresser does it: the cloth beyond
 // the band is laid on layer by layer, each row at its own height, on an
 // elliptic spiral that continues the band's ellipse (the same centre and
@@ -96,6 +111,10 @@ struct Lay {
   // each metre below the top edge: a band hung round legs that stand
   // behind the waist leans back with them (zero on most bodies).
   Vec3 lean = Vec3::Zero();
+  // The band's fit to the body: each row lies on the ellipse scaled by its
+  // row's `scale` (the layers still `gap` apart), `fall` below the top
+  // edge; the part carried flat leaves from there. Empty: a straight tube.
+  std::vector<BandRow> fit;
   // Per node (same order as the track's nodes): cloth distance from the
   // band's end along the rows, and depth below the top edge.
   std::vector<double> distance;
@@ -215,7 +234,7 @@ class LayPath {
 
  private:
   double growth(double psi) const;
-  Vec3 point(double psi) const;  // top row, at angle psi past the band's end
+  Vec3 point(double psi, double scale = 1) const;  // a row, at angle psi past the band's end
   double psi_at(double s) const;
 
   Lay lay_;

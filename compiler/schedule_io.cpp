@@ -94,6 +94,11 @@ std::string to_text(const Schedule& s) {
                          vec(l.centre), num(l.rx), num(l.rz), num(l.start_angle * 180 / std::numbers::pi),
                          l.direction > 0 ? "on" : "back", num(l.gap), num(l.opening * 180 / std::numbers::pi));
       if (l.lean.norm() > 0) out += fmt::format("    leaning {} for each metre down\n", vec(l.lean));
+      if (!l.fit.empty()) {
+        out += "    fitted";
+        for (const auto& r : l.fit) out += fmt::format(" {}:{}:{}", num(r.depth), num(r.scale), num(r.fall));
+        out += " (depth m: scale: fall m)\n";
+      }
       double far = 0, deep = 0;
       for (double d : l.distance) far = std::max(far, d);
       for (double d : l.drop) deep = std::max(deep, d);
@@ -210,6 +215,11 @@ nlohmann::json to_json(const Schedule& s) {
                    {"gap", l.gap},                 {"length", l.length},       {"distance", l.distance},
                    {"drop", l.drop}};
       if (l.lean.norm() > 0) tj["lay"]["lean"] = vec_json(l.lean);
+      if (!l.fit.empty()) {
+        auto fit = nlohmann::json::array();
+        for (const auto& r : l.fit) fit.push_back({r.depth, r.scale, r.fall});
+        tj["lay"]["fit"] = fit;
+      }
     }
     tj["source"] = source_json(t.source);
     j["tracks"].push_back(tj);
@@ -323,6 +333,17 @@ std::optional<Schedule> from_json(const nlohmann::json& j, std::string* error) {
         l.distance = lj.at("distance").get<std::vector<double>>();
         l.drop = lj.at("drop").get<std::vector<double>>();
         if (lj.contains("lean")) l.lean = json_vec(lj.at("lean"));
+        if (lj.contains("fit")) {
+          for (const auto& r : lj.at("fit")) {
+            const auto row = r.get<std::vector<double>>();
+            if (row.size() != 3) throw std::runtime_error(fmt::format("track {}: a row of its lay's fit has {} numbers, not 3", t.id, row.size()));
+            if (!(row[1] > 0) || !(row[2] >= 0) || !std::isfinite(row[0] + row[1] + row[2]))
+              throw std::runtime_error(fmt::format("track {}: a row of its lay's fit has scale {} and fall {}", t.id, row[1], row[2]));
+            if (!l.fit.empty() && !(row[0] > l.fit.back().depth))
+              throw std::runtime_error(fmt::format("track {}: its lay's fit is not in order of depth", t.id));
+            l.fit.push_back(BandRow{row[0], row[1], row[2]});
+          }
+        }
         if (l.distance.size() != t.nodes.size() || l.drop.size() != t.nodes.size())
           throw std::runtime_error(fmt::format("track {}: its lay has {} distances and {} drops for {} nodes", t.id,
                                                l.distance.size(), l.drop.size(), t.nodes.size()));

@@ -194,4 +194,35 @@ TEST(StyleOnARealBody, TheWrapAroundLeansWithTheQuaterniusMalesLegsAndWrapsHisWa
   EXPECT_EQ(r.at("penetration").at("count").get<int>(), 0);
 }
 
+// On the real bodies whose waist is far narrower than the hips below it
+// (the Quaternius female: 0.63 m round the waist, 1.06 m round the hips 24 cm
+// lower; MakeHuman: 0.67 m and 0.98 m): a band hung as a tube wide enough
+// for the hips stood 6 to 11 cm off the waist, slid down to the hips, and
+// the lungi's and the wrap-around's waist was bare at the front left or the
+// left (the lungi's hem at 0.25 m and 0.06 m, below the knee). Wrapped and
+// tucked in, the band is now drawn in to the waist (the compiler's fitted
+// band, `fitted` in the schedule) and the tuck holds it there: both pass
+// their own `expect` lines at draft (crossings and strain not held here).
+TEST(StyleOnARealBody, AWrapTuckedInStaysUpRoundAWaistNarrowerThanTheHips) {
+  for (const std::string mesh : {"Quaternius_Superhero_Female_FullBody_notex.glb", "makehuman_base_body_tri.obj"}) {
+    const std::string body = std::string(DRAPE_SOURCE_DIR) + "/../shared/bodies/" + mesh;
+    if (!fs::exists(body)) GTEST_SKIP() << "no " << body;
+    for (const std::string style : {"lungi", "wrap_around"}) {
+      const auto plan = drape::testing::drape("compile " + style + " --body " + body + " --emit schedule");
+      EXPECT_EQ(plan.code, 0) << plan.out;
+      EXPECT_NE(plan.out.find("    fitted 0.000:0."), std::string::npos) << style << " on " << mesh << ": " << plan.out;
+      int code = 0;
+      std::string out;
+      const nlohmann::json r = run_draft(style, " --body " + body, "drape_style_real_body_fit_" + style, &code, &out);
+      EXPECT_EQ(code, 0) << out;
+      ASSERT_FALSE(r.is_null()) << "no report: " << out;
+      ASSERT_FALSE(r.at("expectations").empty());
+      for (const auto& e : r.at("expectations"))
+        EXPECT_TRUE(e.at("passed").get<bool>())
+            << style << " on " << mesh << ": " << e.at("text").get<std::string>() << ": " << e.at("detail").get<std::string>();
+      EXPECT_EQ(r.at("penetration").at("count").get<int>(), 0) << style << " on " << mesh;
+    }
+  }
+}
+
 }  // namespace

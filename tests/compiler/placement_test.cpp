@@ -211,6 +211,85 @@ TEST(Placement, AFoldGathersTowardsItsFirstNodeOrTheNodeNearestALandmark) {
   EXPECT_NE(bad.diagnostics.find("landmark"), std::string::npos) << bad.diagnostics;
 }
 
+// A band that a wrap will hold in (`wrap ... then tuck`) is drawn in to the
+// body above its widest part, as a dresser draws a wrap in at the waist:
+// the toy's legs stand wider than its waist, so the straight tube (wide
+// enough for them) stands off the waist, and a band hung that way on a real
+// body with a narrow waist slid down to the hips. Its rows are the tube's
+// ellipse scaled (no row narrower than one above, the tube from the widest
+// row down), each column keeps its length as it slopes in, the wrap's
+// layers are laid on the same rows, and no cloth starts in the body. A band
+// no tuck holds stays the tube (drawn in and let go it springs back out).
+TEST(Placement, ABandWrappedAndTuckedIsDrawnInToTheWaistAndHangsStraightBelow) {
+  const std::string place = "garment lungi = rectangle(2 m, 0.9 m)\nplace lungi around waist leaving lungi.end.left free\n";
+  auto tucked = compile_text(place + "wrap lungi.corner.top_left around waist then tuck\n");
+  auto loose = compile_text(place + "wrap lungi.corner.top_left around waist turns 1\n");
+  ASSERT_TRUE(tucked.schedule && loose.schedule) << tucked.diagnostics << loose.diagnostics;
+  auto lay_of = [](const sched::Schedule& s) -> const sched::Lay* {
+    for (const auto* t : tracks_of(s, "wrap"))
+      if (t->lay) return &*t->lay;
+    return nullptr;
+  };
+  const sched::Lay* lay = lay_of(*tucked.schedule);
+  const sched::Lay* tube = lay_of(*loose.schedule);
+  ASSERT_TRUE(lay && tube);
+  EXPECT_TRUE(tube->fit.empty()) << "no tuck holds it: the tube";
+  ASSERT_GE(lay->fit.size(), 2u);
+  const auto& fit = lay->fit;
+  EXPECT_LT(fit.front().scale, 0.95) << "drawn in at the waist";
+  EXPECT_EQ(fit.back().scale, 1.0) << "the tube at the hem";
+  EXPECT_NEAR(fit.back().depth, 0.9, 1e-9);
+  const double mean_r = 0.5 * (lay->rx + lay->rz);
+  for (size_t i = 1; i < fit.size(); ++i) {
+    EXPECT_GE(fit[i].scale, fit[i - 1].scale) << "row " << i;
+    const double in = mean_r * (fit[i].scale - fit[i - 1].scale), down = fit[i].fall - fit[i - 1].fall;
+    const double step = fit[i].depth - fit[i - 1].depth;
+    EXPECT_LE(in, 0.6 * step + 1e-9) << "row " << i;
+    EXPECT_NEAR(std::hypot(in, down), step, 1e-9) << "a column keeps its length, row " << i;
+  }
+  // No cloth starts in the body, and the band's top edge (the nodes at the
+  // waist's height, round it) is nearer the waist than the tube's.
+  testing::ToyBody body;
+  auto top_gap = [&](const sched::Schedule& s) {
+    double sum = 0;
+    int count = 0;
+    for (const auto& p : s.garments.front().initial_positions) {
+      const double d = body.signed_distance(p, nullptr);
+      EXPECT_GT(d, 0.0);
+      if (std::abs(p.y() - 1.0) < 1e-9 && std::hypot(p.x(), p.z()) < 0.3) {
+        sum += d;
+        ++count;
+      }
+    }
+    EXPECT_GT(count, 8);
+    return sum / std::max(count, 1);
+  };
+  const double fitted_gap = top_gap(*tucked.schedule), tube_gap = top_gap(*loose.schedule);
+  EXPECT_LT(fitted_gap, 0.02) << "within the clearance of the waist";
+  EXPECT_GT(tube_gap, fitted_gap + 0.01);
+  // The laid layers go on over the fitted band, on the same rows: the first
+  // layer's top row lies just outside the band's (one gap out, drawn in as
+  // much), and its rows keep the column's fall.
+  const sched::LayPath path(*lay);
+  const Vec3 laid_top = path.at(lay->length, 0.3, 0), laid_low = path.at(lay->length, 0.3, 0.9);
+  EXPECT_NEAR(laid_top.y() - laid_low.y(), fit.back().fall, 1e-9);
+  EXPECT_GT(body.signed_distance(laid_top, nullptr), 0.0);
+  EXPECT_LT(body.signed_distance(laid_top, nullptr), fitted_gap + 2 * lay->gap + 0.01);
+  // The fit travels in the schedule's text and its JSON.
+  EXPECT_NE(sched::to_text(*tucked.schedule).find("    fitted 0.000:"), std::string::npos);
+  EXPECT_EQ(sched::to_text(*loose.schedule).find("fitted"), std::string::npos);
+  std::string error;
+  auto again = sched::from_json(sched::to_json(*tucked.schedule), &error);
+  ASSERT_TRUE(again) << error;
+  const sched::Lay* lay_again = lay_of(*again);
+  ASSERT_TRUE(lay_again);
+  ASSERT_EQ(lay_again->fit.size(), fit.size());
+  for (size_t i = 0; i < fit.size(); ++i) {
+    EXPECT_DOUBLE_EQ(lay_again->fit[i].scale, fit[i].scale);
+    EXPECT_DOUBLE_EQ(lay_again->fit[i].fall, fit[i].fall);
+  }
+}
+
 TEST(Placement, AClothDeeperThanTheWaistIsHighWarnsOfThePile) {
   auto c = compile_text(
       "garment sari = rectangle(3 m, 1.2 m)\n"
