@@ -54,6 +54,8 @@ constexpr int kGrainStrainLimit = 1024;
 // (wrap_around at draft quality ended at 4.18 % of a 4 % limit with the last
 // substep's 16 passes; 32 more after contact gave 3.98 %).
 constexpr int kSettlePasses = 8;
+// settle_strain(): rounds of the clamp and the contacts after it.
+constexpr int kSettleRounds = 4;
 // Inverse-mass scale, in the self-contact pass, of a vertex touching a collider.
 constexpr double kSupportedMassScale = 0.01;
 constexpr int kTangleLookEvery = 4;
@@ -505,12 +507,17 @@ void ClothSolver::Impl::body_contact() {
 void ClothSolver::Impl::settle_strain() {
   // No motion to take friction against: the corrections are tiny and the
   // velocities are left as the last substep made them.
-  x_prev = x;
-  clamp_strain(1.0 + 0.99 * std::max(0.0, mat.strain_limit), opt.strain_limit_iterations * kSettlePasses, false);
-  body_contact();
-  if (opt.self_collision)
-    self.project(x, x_prev, contact_inv_mass, mesh.triangles, self_thickness(), mat.friction,
-                 self_thickness() + opt.self_contact_push_substeps * substep_displacement(), pool);
+  // The contacts projected after the clamp stretch a few edges again (a
+  // vertex pushed out of the body or off a layer pulls its neighbours), so
+  // the two take turns a few times, the contacts last.
+  for (int round = 0; round < kSettleRounds; ++round) {
+    x_prev = x;
+    clamp_strain(1.0 + 0.99 * std::max(0.0, mat.strain_limit), opt.strain_limit_iterations * kSettlePasses, false);
+    body_contact();
+    if (opt.self_collision)
+      self.project(x, x_prev, contact_inv_mass, mesh.triangles, self_thickness(), mat.friction,
+                   self_thickness() + opt.self_contact_push_substeps * substep_displacement(), pool);
+  }
 }
 
 void ClothSolver::Impl::substep(double h, double frac_end, bool last) {
