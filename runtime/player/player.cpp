@@ -571,7 +571,13 @@ bool Play(const sched::Schedule& schedule, const Collider& body, PatternSource& 
   }
 
   // Gather the result per garment, with the strain settled within its limit.
-  solver.settle_strain();
+  {
+    const auto settle_start = Clock::now();
+    const int rounds = solver.settle_strain();
+    if (trace)
+      std::fprintf(stderr, "trace settle rounds=%d wall=%.2f\n", rounds,
+                   std::chrono::duration<double>(Clock::now() - settle_start).count());
+  }
   const auto& final_pos = solver.positions();
   for (size_t gi = 0; gi < schedule.garments.size(); ++gi) {
     const auto& g = schedule.garments[gi];

@@ -54,8 +54,10 @@ constexpr int kGrainStrainLimit = 1024;
 // (wrap_around at draft quality ended at 4.18 % of a 4 % limit with the last
 // substep's 16 passes; 32 more after contact gave 3.98 %).
 constexpr int kSettlePasses = 8;
-// settle_strain(): rounds of the clamp and the contacts after it.
-constexpr int kSettleRounds = 4;
+// settle_strain(): at most this many rounds of the clamp and the contacts
+// after it (a strip over a 5 cm bar came within its limit after 64, from
+// 5.6 %: 4.9 % after 4, 4.2 % after 16; one round left it at 5.6 %).
+constexpr int kSettleRounds = 64;
 // Inverse-mass scale, in the self-contact pass, of a vertex touching a collider.
 constexpr double kSupportedMassScale = 0.01;
 constexpr int kTangleLookEvery = 4;
@@ -178,7 +180,7 @@ struct ClothSolver::Impl {
   // Pushes vertices out of the colliders and above the ground, with friction
   // against the motion since x_prev; flags the supported ones in contact_inv_mass.
   void body_contact();
-  void settle_strain();
+  int settle_strain();
   // Projects constraints colour by colour: run(ids, count) gets runs of
   // constraint indices, the runs of one colour in parallel. A colour with
   // fewer than `grain` constraints is one run: below that, waking the other
@@ -504,20 +506,32 @@ void ClothSolver::Impl::body_contact() {
   }
 }
 
-void ClothSolver::Impl::settle_strain() {
+int ClothSolver::Impl::settle_strain() {
   // No motion to take friction against: the corrections are tiny and the
   // velocities are left as the last substep made them.
   // The contacts projected after the clamp stretch a few edges again (a
   // vertex pushed out of the body or off a layer pulls its neighbours), so
-  // the two take turns a few times, the contacts last.
+  // the two take turns, the contacts last, until no edge is over the limit
+  // (or kSettleRounds rounds: where layers cross, the self-contact and the
+  // clamp pull against each other for ever).
+  const double limit = std::max(0.0, mat.strain_limit);
+  auto worst_edge = [&] {
+    double worst = 0.0;
+    for (size_t e = 0; e < edges.size(); ++e)
+      if (edge_rest[e] > 0.0)
+        worst = std::max(worst, (x[static_cast<size_t>(edges[e][0])] - x[static_cast<size_t>(edges[e][1])]).norm() / edge_rest[e] - 1.0);
+    return worst;
+  };
   for (int round = 0; round < kSettleRounds; ++round) {
     x_prev = x;
-    clamp_strain(1.0 + 0.99 * std::max(0.0, mat.strain_limit), opt.strain_limit_iterations * kSettlePasses, false);
+    clamp_strain(1.0 + 0.99 * limit, opt.strain_limit_iterations * kSettlePasses, false);
     body_contact();
     if (opt.self_collision)
       self.project(x, x_prev, contact_inv_mass, mesh.triangles, self_thickness(), mat.friction,
                    self_thickness() + opt.self_contact_push_substeps * substep_displacement(), pool);
+    if (worst_edge() <= limit) return round + 1;
   }
+  return kSettleRounds;
 }
 
 void ClothSolver::Impl::substep(double h, double frac_end, bool last) {
@@ -980,7 +994,7 @@ void ClothSolver::step(double dt) {
   s.stats.max_strain_before_limit = worst;
 }
 
-void ClothSolver::settle_strain() { impl_->settle_strain(); }
+int ClothSolver::settle_strain() { return impl_->settle_strain(); }
 
 const std::vector<Eigen::Vector3d>& ClothSolver::positions() const { return impl_->x; }
 const std::vector<Eigen::Vector3d>& ClothSolver::velocities() const { return impl_->v; }

@@ -134,7 +134,8 @@ class ClothSolver {
   // until no edge is over 99% of its limit (or 32 passes), then projects
   // body contact and self-contact once more. Contact stretches a hanging
   // cloth a little every substep, more than one substep's clamp takes out.
-  void settle_strain();
+  // Returns the rounds of clamp and contacts it took.
+  int settle_strain();
 
   const std::vector<Eigen::Vector3d>& positions() const;
   const std::vector<Eigen::Vector3d>& velocities() const;

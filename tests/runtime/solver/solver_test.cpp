@@ -124,6 +124,32 @@ TEST(ClothSolver, StripHungOverABarStaysWithinItsStrainLimit) {
   EXPECT_LT(worst_late, 1.5 * m.strain_limit);
 }
 
+// The same strip at the end of a run: ClothSolver::settle_strain brings
+// every edge within the limit (to 99 % of it) and leaves nothing in the bar.
+// The contact projected after the clamp pushes the ends of the edges the
+// clamp shortened into the bar back out, stretching them again, so the two
+// take turns: with one clamp and one contact this strip ended over its limit.
+TEST(ClothSolver, SettlingTheStrainAtTheEndBringsTheStripOverABarWithinItsLimit) {
+  const ClothMaterial m = to_material(*find_fabric("cotton_plain"));
+  const double radius = 0.05, length = 0.8, width = 0.2, res = 0.025;
+  test::CylinderCollider bar(Vector3d(0, 1.0, 0), Vector3d::UnitZ(), radius);
+  const int nu = static_cast<int>(std::lround(length / res)) + 1, nv = static_cast<int>(std::lround(width / res)) + 1;
+  ClothMesh mesh = test::make_sheet(nu, nv, length, width, Vector3d(-length / 2, 1.0 + radius + 0.01, -width / 2),
+                                    Vector3d::UnitX(), Vector3d::UnitZ());
+  SolverOptions opt;
+  opt.ground = false;
+  ClothSolver s(mesh, m, opt);
+  s.add_collider(&bar);
+  for (int f = 0; f < 240; ++f) s.step(1.0 / 60);
+  const double before = edge_strain_stats(mesh.rest_uv, s.positions(), mesh.triangles).max;
+  s.settle_strain();
+  ASSERT_TRUE(test::all_finite(s.positions()));
+  const double after = edge_strain_stats(mesh.rest_uv, s.positions(), mesh.triangles).max;
+  EXPECT_GT(before, m.strain_limit) << "the strip is stretched past its limit before it is settled";
+  EXPECT_LE(after, m.strain_limit) << "before settling: " << before;
+  EXPECT_EQ(penetration_stats(s.positions(), bar, m.thickness).count, 0);
+}
+
 // Coulomb friction against the body: plain cotton (friction 0.5) laid on
 // an incline stays put below the angle whose tangent is 0.5 (26.6°) and
 // slides above it. A sheet over a shoulder slides down the arm for that
