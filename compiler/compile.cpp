@@ -335,7 +335,9 @@ class Compiler {
   sched::SourceRef ref(const SourceFile& f, Span span) const;
   // Whether the script goes on to wrap `garment` round `ring` and tuck the
   // end in (`wrap ... around RING ... then tuck`): what holds a band drawn
-  // in to the body there (place() fits it only then).
+  // in to the body there (place() fits it only then). (The Kshatriya's
+  // knots tucked in at `waist.front` do not: drawn in, its front came open
+  // at 5.4 and 6 cm, though it passed on the real bodies; docs/solver.md.)
   bool wrapped_and_tucked(const std::string& garment, const std::string& ring) const;
 
   const ast::File* file_ = nullptr;  // the script being compiled (run())
@@ -2057,8 +2059,8 @@ void Compiler::place(const ast::Action& a, const Selection& subject, const Sourc
     std::vector<sched::BandRow> fit;
     // Drawn in to the body only where a tucked wrap will hold it there: a
     // band drawn in and let go springs back out to the tube, pushing what
-    // lies over it away (the monk sari's end came off the shoulder, the
-    // tucked-back dhoti's front came open).
+    // lies over it away (the monk sari's end came off the shoulder on four
+    // presets at draft).
     if (flare == 0 && wrapped_and_tucked(g->name, ring_name))
       fit = fit_band_to_body(*body_, *ring, rx, rz, lean, hi.y() - lo.y(), clearance);
     double perim = std::numbers::pi * (3 * (rx + rz) - std::sqrt((3 * rx + rz) * (rx + 3 * rz)));
@@ -2188,7 +2190,7 @@ void Compiler::place(const ast::Action& a, const Selection& subject, const Sourc
                                  g->name, hi.y() - lo.y(), ring_name, ring->ring_center.y()))
           .help(fmt::format("make the garment shallower, e.g. `min(1.1 m, body.{}_height - 10 cm)`", ring_name));
     }
-    g->setup.placement = fmt::format("around {}", ring_name);
+    g->setup.placement = fmt::format("around {}{}", ring_name, fit.empty() ? "" : ", drawn in to the body above its widest row");
   } else if (auto* c2 = clause(a, "at"); c2 && c2->value) {
     std::string lm_name;
     auto lm = expect_landmark(*c2->value, f, &lm_name);
@@ -3433,17 +3435,27 @@ bool Compiler::wrapped_and_tucked(const std::string& garment_name, const std::st
   if (!file_) return false;
   auto names = [](const ast::Expr* e) -> const ast::Name* { return e ? std::get_if<ast::Name>(&e->node) : nullptr; };
   auto matches = [&](const ast::Action& a) {
-    if (a.verb != ast::Verb::Wrap || !a.then || a.then->verb != ast::Verb::Tuck) return false;
     const ast::Name* subject = names(a.subject.get());
+    if (!subject) return false;
+    // Wrapped round the ring and the end tucked in.
+    if (a.verb != ast::Verb::Wrap || !a.then || a.then->verb != ast::Verb::Tuck) return false;
     const ast::Clause* around = clause(a, "around");
     const ast::Name* round = names(around ? around->value.get() : nullptr);
-    if (!subject || !round || round->parts.size() != 1 || round->parts[0].text != ring) return false;
+    if (!round || round->parts.size() != 1 || round->parts[0].text != ring) return false;
     const std::string& root = subject->parts[0].text;
     if (root == garment_name) return true;
     // A selection declared before this point (`select end = lungi.corner.top_left`).
-    auto it = symbols_.find(root);
-    return it != symbols_.end() && it->second.kind == Symbol::Kind::Select &&
-           it->second.value.kind == Value::Kind::Selection && it->second.value.selection.garment == garment_name;
+    if (auto it = symbols_.find(root); it != symbols_.end())
+      return it->second.kind == Symbol::Kind::Select && it->second.value.kind == Value::Kind::Selection &&
+             it->second.value.selection.garment == garment_name;
+    // Or one declared later, read as written: `select left_knot = dhoti.node(...)`.
+    for (const auto& st : file_->statements)
+      if (const auto* sel = std::get_if<ast::SelectDecl>(&st.node); sel && sel->name.text == root && sel->value) {
+        const ast::Name* of = names(sel->value.get());
+        if (const auto* call = std::get_if<ast::Call>(&sel->value->node)) of = &call->callee;
+        return of && !of->parts.empty() && of->parts[0].text == garment_name;
+      }
+    return false;
   };
   for (const auto& st : file_->statements) {
     if (const auto* a = std::get_if<ast::Action>(&st.node); a && matches(*a)) return true;

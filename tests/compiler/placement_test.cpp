@@ -234,6 +234,13 @@ TEST(Placement, ABandWrappedAndTuckedIsDrawnInToTheWaistAndHangsStraightBelow) {
   const sched::Lay* tube = lay_of(*loose.schedule);
   ASSERT_TRUE(lay && tube);
   EXPECT_TRUE(tube->fit.empty()) << "no tuck holds it: the tube";
+  // The wrapped end may be named by a selection declared after the `place`.
+  auto named = compile_text(place + "select end = lungi.corner.top_left\nwrap end around waist then tuck\n");
+  ASSERT_TRUE(named.schedule) << named.diagnostics;
+  ASSERT_TRUE(lay_of(*named.schedule));
+  EXPECT_FALSE(lay_of(*named.schedule)->fit.empty());
+  EXPECT_NE(named.schedule->garments.front().placement.find("drawn in"), std::string::npos);
+  EXPECT_EQ(loose.schedule->garments.front().placement, "around waist");
   ASSERT_GE(lay->fit.size(), 2u);
   const auto& fit = lay->fit;
   EXPECT_LT(fit.front().scale, 0.95) << "drawn in at the waist";
