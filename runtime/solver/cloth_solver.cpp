@@ -58,6 +58,11 @@ constexpr int kSettlePasses = 8;
 // after it (a strip over a 5 cm bar came within its limit after 64, from
 // 5.6 %: 4.9 % after 4, 4.2 % after 16; one round left it at 5.6 %).
 constexpr int kSettleRounds = 64;
+// ... and no more once a round takes less than this off the worst edge's
+// strain: where layers cross, the clamp and the self-contact pull against
+// each other, and 64 rounds of it dragged the Kshatriya's front open at 6 cm
+// (0.01 % stopped the strip over a bar at 4.05 %).
+constexpr double kSettleGain = 1e-5;
 // Inverse-mass scale, in the self-contact pass, of a vertex touching a collider.
 constexpr double kSupportedMassScale = 0.01;
 constexpr int kTangleLookEvery = 4;
@@ -522,6 +527,7 @@ int ClothSolver::Impl::settle_strain() {
         worst = std::max(worst, (x[static_cast<size_t>(edges[e][0])] - x[static_cast<size_t>(edges[e][1])]).norm() / edge_rest[e] - 1.0);
     return worst;
   };
+  double last_worst = std::numeric_limits<double>::infinity();
   for (int round = 0; round < kSettleRounds; ++round) {
     x_prev = x;
     clamp_strain(1.0 + 0.99 * limit, opt.strain_limit_iterations * kSettlePasses, false);
@@ -529,7 +535,9 @@ int ClothSolver::Impl::settle_strain() {
     if (opt.self_collision)
       self.project(x, x_prev, contact_inv_mass, mesh.triangles, self_thickness(), mat.friction,
                    self_thickness() + opt.self_contact_push_substeps * substep_displacement(), pool);
-    if (worst_edge() <= limit) return round + 1;
+    const double worst = worst_edge();
+    if (worst <= limit || worst > last_worst - kSettleGain) return round + 1;
+    last_worst = worst;
   }
   return kSettleRounds;
 }
