@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <memory>
 
 #include <gtest/gtest.h>
 
@@ -97,17 +98,29 @@ TEST(ClothSolver, ClothIsTetheredOnlyToPinsOfItsOwnPiece) {
 // A strip of plain cotton (the scarf's fabric) laid over a bar the size of a
 // shoulder, both halves hanging: the cloth that rests on the bar carries the
 // weight of both, and must still stay within its strain limit at rest.
-TEST(ClothSolver, StripHungOverABarStaysWithinItsStrainLimit) {
-  const ClothMaterial m = to_material(*find_fabric("cotton_plain"));
-  const double radius = 0.05, length = 0.8, width = 0.2, res = 0.025;
-  test::CylinderCollider bar(Vector3d(0, 1.0, 0), Vector3d::UnitZ(), radius);
-  const int nu = static_cast<int>(std::lround(length / res)) + 1, nv = static_cast<int>(std::lround(width / res)) + 1;
-  ClothMesh mesh = test::make_sheet(nu, nv, length, width, Vector3d(-length / 2, 1.0 + radius + 0.01, -width / 2),
+// The strip of plain cotton over a 5 cm bar below, dropped from just above it.
+struct StripOverBar {
+  static constexpr double kRadius = 0.05, kLength = 0.8, kWidth = 0.2, kRes = 0.025;
+  ClothMaterial m = to_material(*find_fabric("cotton_plain"));
+  test::CylinderCollider bar{Vector3d(0, 1.0, 0), Vector3d::UnitZ(), kRadius};
+  int nu = static_cast<int>(std::lround(kLength / kRes)) + 1, nv = static_cast<int>(std::lround(kWidth / kRes)) + 1;
+  ClothMesh mesh = test::make_sheet(nu, nv, kLength, kWidth, Vector3d(-kLength / 2, 1.0 + kRadius + 0.01, -kWidth / 2),
                                     Vector3d::UnitX(), Vector3d::UnitZ());
-  SolverOptions opt;
-  opt.ground = false;
-  ClothSolver s(mesh, m, opt);
-  s.add_collider(&bar);
+  std::unique_ptr<ClothSolver> solver;
+  StripOverBar() {
+    SolverOptions opt;
+    opt.ground = false;
+    solver = std::make_unique<ClothSolver>(mesh, m, opt);
+    solver->add_collider(&bar);
+  }
+};
+
+TEST(ClothSolver, StripHungOverABarStaysWithinItsStrainLimit) {
+  StripOverBar strip;
+  const ClothMaterial& m = strip.m;
+  const ClothMesh& mesh = strip.mesh;
+  const int nu = strip.nu;
+  ClothSolver& s = *strip.solver;
   double worst_late = 0;
   for (int f = 0; f < 240; ++f) {
     s.step(1.0 / 60);
@@ -130,16 +143,10 @@ TEST(ClothSolver, StripHungOverABarStaysWithinItsStrainLimit) {
 // clamp shortened into the bar back out, stretching them again, so the two
 // take turns: with one clamp and one contact this strip ended over its limit.
 TEST(ClothSolver, SettlingTheStrainAtTheEndBringsTheStripOverABarWithinItsLimit) {
-  const ClothMaterial m = to_material(*find_fabric("cotton_plain"));
-  const double radius = 0.05, length = 0.8, width = 0.2, res = 0.025;
-  test::CylinderCollider bar(Vector3d(0, 1.0, 0), Vector3d::UnitZ(), radius);
-  const int nu = static_cast<int>(std::lround(length / res)) + 1, nv = static_cast<int>(std::lround(width / res)) + 1;
-  ClothMesh mesh = test::make_sheet(nu, nv, length, width, Vector3d(-length / 2, 1.0 + radius + 0.01, -width / 2),
-                                    Vector3d::UnitX(), Vector3d::UnitZ());
-  SolverOptions opt;
-  opt.ground = false;
-  ClothSolver s(mesh, m, opt);
-  s.add_collider(&bar);
+  StripOverBar strip;
+  const ClothMaterial& m = strip.m;
+  const ClothMesh& mesh = strip.mesh;
+  ClothSolver& s = *strip.solver;
   for (int f = 0; f < 240; ++f) s.step(1.0 / 60);
   const double before = edge_strain_stats(mesh.rest_uv, s.positions(), mesh.triangles).max;
   s.settle_strain();
@@ -147,7 +154,7 @@ TEST(ClothSolver, SettlingTheStrainAtTheEndBringsTheStripOverABarWithinItsLimit)
   const double after = edge_strain_stats(mesh.rest_uv, s.positions(), mesh.triangles).max;
   EXPECT_GT(before, m.strain_limit) << "the strip is stretched past its limit before it is settled";
   EXPECT_LE(after, m.strain_limit) << "before settling: " << before;
-  EXPECT_EQ(penetration_stats(s.positions(), bar, m.thickness).count, 0);
+  EXPECT_EQ(penetration_stats(s.positions(), strip.bar, m.thickness).count, 0);
 }
 
 // Coulomb friction against the body: plain cotton (friction 0.5) laid on
