@@ -337,7 +337,7 @@ class Compiler {
   // end in (`wrap ... around RING ... then tuck`): what holds a band drawn
   // in to the body there (place() fits it only then). (The Kshatriya's
   // knots tucked in at `waist.front` do not: drawn in, its front came open
-  // at 5.4 and 6 cm, though it passed on the real bodies; docs/solver.md.)
+  // at 5.4 and 6 cm, though it passed on the real bodies; docs/language.md.)
   bool wrapped_and_tucked(const std::string& garment, const std::string& ring) const;
 
   const ast::File* file_ = nullptr;  // the script being compiled (run())
@@ -3448,7 +3448,7 @@ bool Compiler::wrapped_and_tucked(const std::string& garment_name, const std::st
     if (auto it = symbols_.find(root); it != symbols_.end())
       return it->second.kind == Symbol::Kind::Select && it->second.value.kind == Value::Kind::Selection &&
              it->second.value.selection.garment == garment_name;
-    // Or one declared later, read as written: `select left_knot = dhoti.node(...)`.
+    // Or one declared later, read as written: `select end = lungi.node(...)`.
     for (const auto& st : file_->statements)
       if (const auto* sel = std::get_if<ast::SelectDecl>(&st.node); sel && sel->name.text == root && sel->value) {
         const ast::Name* of = names(sel->value.get());
