@@ -612,7 +612,7 @@ void ClothSolver::Impl::substep(double h, double frac_end, bool last) {
     const TriangleStrainCorrection d = triangle_strain_pass(
         r, w, r.wu[0] * p0 + r.wu[1] * p1 + r.wu[2] * p2, r.wv[0] * p0 + r.wv[1] * p1 + r.wv[2] * p2,
         r.wu[0] * q0 + r.wu[1] * q1 + r.wu[2] * q2, r.wv[0] * q0 + r.wv[1] * q1 + r.wv[2] * q2,
-        alpha_u[static_cast<size_t>(t)], alpha_v[static_cast<size_t>(t)], alpha_s[static_cast<size_t>(t)], h, beta);
+        alpha_u[static_cast<size_t>(t)], alpha_v[static_cast<size_t>(t)], alpha_s[static_cast<size_t>(t)], h, beta, opt.membrane_compression, opt.membrane_jam);
     p0 += w[0] * (r.wu[0] * d.u + r.wv[0] * d.v);
     p1 += w[1] * (r.wu[1] * d.u + r.wv[1] * d.v);
     p2 += w[2] * (r.wu[2] * d.u + r.wv[2] * d.v);
@@ -647,7 +647,8 @@ void ClothSolver::Impl::substep(double h, double frac_end, bool last) {
         wu[0] * q[0] + wu[1] * q[1] + wu[2] * q[2], wv[0] * q[0] + wv[1] * q[1] + wv[2] * q[2],
         Lane2::of(alpha_u[static_cast<size_t>(ta)], alpha_u[static_cast<size_t>(tb)]),
         Lane2::of(alpha_v[static_cast<size_t>(ta)], alpha_v[static_cast<size_t>(tb)]),
-        Lane2::of(alpha_s[static_cast<size_t>(ta)], alpha_s[static_cast<size_t>(tb)]), h, beta);
+        Lane2::of(alpha_s[static_cast<size_t>(ta)], alpha_s[static_cast<size_t>(tb)]), h, beta,
+        opt.membrane_compression, opt.membrane_jam);
     for (int k = 0; k < 3; ++k) {
       const Vec3x2 dx = w[k] * (wu[k] * d.u + wv[k] * d.v);
       x[static_cast<size_t>(ia[static_cast<size_t>(k)])] += dx.lane(0);

@@ -86,6 +86,16 @@ struct SolverOptions {
   // as much in repairs, and its layers crossed more (docs/solver.md,
   // "Repairing a search").
   int self_contact_repair_most = 0;
+  // The membrane's stiffness along warp and weft where the cloth is shorter
+  // than its pattern, as a fraction of its stiffness in tension (real cloth
+  // buckles rather than shortens), until it is `membrane_jam` short (its
+  // yarns jammed), and its full stiffness beyond. 1 and 1: as stiff short
+  // as long. Off: at 0.01 and 0.5 the Kshatriya passed its expect lines on
+  // seven bodies of nine at draft instead of two, but the scarf no longer
+  // covered the back of the neck and the tucked-back dhoti not the crotch
+  // (docs/solver.md, "A membrane soft in compression").
+  double membrane_compression = 1.0;
+  double membrane_jam = 1.0;
 };
 
 struct SolverStats {

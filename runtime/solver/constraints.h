@@ -132,7 +132,8 @@ inline Lane2 splat(double a, Lane2) { return Lane2::all(a); }
 template <class S, class V>
 inline StrainCorrection<V> triangle_strain_pass_t(const S wu[3], const S wv[3], const S w[3], V f_u, V f_v,
                                                   const V& f_u_prev, const V& f_v_prev, S alpha_u, S alpha_v,
-                                                  S alpha_s, double h, double beta) {
+                                                  S alpha_s, double h, double beta, double compression = 1.0,
+                                                  double jam = 1.0) {
   using std::sqrt;  // beside sqrt(Lane2)
   const S zero = splat(0.0, S{}), one = splat(1.0, S{}), tiny = splat(1e-12, S{});
   const S s_uu = w[0] * wu[0] * wu[0] + w[1] * wu[1] * wu[1] + w[2] * wu[2] * wu[2];
@@ -150,11 +151,18 @@ inline StrainCorrection<V> triangle_strain_pass_t(const S wu[3], const S wv[3], 
   };
   // Warp, then weft: C = |f| − 1 along f̂ (axis_strain); the correction
   // moves f by s_self times itself.
+  const S soft = splat(1.0 / std::clamp(compression, 1e-12, 1.0), S{});
+  const S jammed_below = splat(1.0 - std::clamp(jam, 0.0, 1.0), S{});
   auto axis = [&](const V& f, const V& f_prev, S s_self, S alpha) {
     const S len = sqrt(dot(f, f));
     const V fh = select(len > tiny, one / len, zero) * f;
     const S gdx = damped ? dot(fh, f - f_prev) : zero;
-    return V(delta_lambda(len - one, s_self, alpha, gdx) * fh);
+    // Shorter than its pattern, the cloth gives at `compression` times its
+    // stiffness (it buckles finer than the mesh can show) until it is
+    // `jam` short, and from there on at its full stiffness.
+    const auto jammed = len < jammed_below;
+    const S c = select(jammed, len - jammed_below, len - one);
+    return V(delta_lambda(c, s_self, select(len < one, select(jammed, alpha, alpha * soft), alpha), gdx) * fh);
   };
   const V du = axis(f_u, f_u_prev, s_uu, alpha_u);
   f_u += s_uu * du;
@@ -182,9 +190,9 @@ inline StrainCorrection<V> triangle_strain_pass_t(const S wu[3], const S wv[3], 
 inline TriangleStrainCorrection triangle_strain_pass(const TriangleRest& r, const double w[3], const Vec3& f_u,
                                                      const Vec3& f_v, const Vec3& f_u_prev, const Vec3& f_v_prev,
                                                      double alpha_u, double alpha_v, double alpha_s, double h,
-                                                     double beta) {
+                                                     double beta, double compression = 1.0, double jam = 1.0) {
   return triangle_strain_pass_t<double, Vec3>(r.wu.data(), r.wv.data(), w, f_u, f_v, f_u_prev, f_v_prev, alpha_u,
-                                              alpha_v, alpha_s, h, beta);
+                                              alpha_v, alpha_s, h, beta, compression, jam);
 }
 
 // ---------------------------------------------------------------------------

@@ -174,6 +174,38 @@ TEST(Constraints, TriangleStrainPassEqualsTheThreeProjectionsInTurn) {
   }
 }
 
+// Shorter than its pattern along the warp, a triangle is corrected as if
+// its compliance were 1/compression times larger, until it is `jam` short;
+// shorter still, it is corrected at full stiffness towards being `jam`
+// short. Stretched, it is corrected as before, whatever the compression.
+TEST(Constraints, ATriangleShorterThanItsPatternGivesSoftlyUntilItsYarnsJam) {
+  const TriangleRest r = triangle_rest(Vec2(0, 0), Vec2(0.05, 0), Vec2(0, 0.05));
+  const double w[3] = {0.0, 1.0 / 0.0005, 1.0 / 0.0005};  // corner 0 held
+  const double alpha_u = 1.0 / (2e3 * r.area), h = 1.0 / 240.0;
+  double s_uu = 0.0;
+  for (int k = 0; k < 3; ++k) s_uu += w[k] * r.wu[static_cast<size_t>(k)] * r.wu[static_cast<size_t>(k)];
+  // The warp's correction of f_u (the weft is at rest, and no shear).
+  auto warp_correction = [&](double length, double compression, double jam) {
+    const Vec3 f_u(length, 0, 0), f_v(0, 1, 0);
+    const auto d = triangle_strain_pass(r, w, f_u, f_v, f_u, f_v, alpha_u, 1.0, 1.0, h, 0.0, compression, jam);
+    EXPECT_NEAR(d.v.norm(), 0.0, 1e-12);
+    return s_uu * d.u.x();
+  };
+  auto expected = [&](double c, double alpha) { return s_uu * xpbd_delta_lambda(c, 0.0, s_uu, alpha / (h * h), 0.0, 0.0); };
+  // Stiff (compression 1): 20 % short is pushed most of the way back.
+  EXPECT_NEAR(warp_correction(0.8, 1.0, 1.0), expected(-0.2, alpha_u), 1e-12);
+  EXPECT_GT(warp_correction(0.8, 1.0, 1.0), 0.15);
+  // Soft: the same 20 % at a hundredth of the stiffness.
+  EXPECT_NEAR(warp_correction(0.8, 0.01, 0.5), expected(-0.2, alpha_u / 0.01), 1e-12);
+  EXPECT_LT(warp_correction(0.8, 0.01, 0.5), 0.5 * warp_correction(0.8, 1.0, 1.0));
+  EXPECT_GT(warp_correction(0.8, 0.01, 0.5), 0.0);
+  // Jammed: 60 % short with yarns that jam at 50 % is brought back towards
+  // 50 % at full stiffness.
+  EXPECT_NEAR(warp_correction(0.4, 0.01, 0.5), expected(-0.1, alpha_u), 1e-12);
+  // Stretched: the compression changes nothing.
+  EXPECT_EQ(warp_correction(1.1, 0.01, 0.5), warp_correction(1.1, 1.0, 1.0));
+}
+
 // Two triangles side by side in lanes give the same bits as each alone,
 // a collapsed one (no correction) beside a stretched one included.
 TEST(Constraints, TriangleStrainPassInLanesGivesTheScalarBits) {
@@ -183,8 +215,8 @@ TEST(Constraints, TriangleStrainPassInLanesGivesTheScalarBits) {
   const Vec3 fua(1.1, 0.02, 0.0), fva(0.01, 0.97, 0.2), fub(0.0, 0.0, 0.0), fvb(0.3, 1.2, -0.1);
   const Vec3 pua(1.09, 0.02, 0.0), pva(0.0, 0.98, 0.19), pub(0.01, 0.0, 0.0), pvb(0.3, 1.19, -0.1);
   for (const double beta : {0.0, 0.002}) {
-    const auto a = triangle_strain_pass(ra, wa, fua, fva, pua, pva, 1e-3, 2e-3, 5e-2, 1.0 / 480.0, beta);
-    const auto b = triangle_strain_pass(rb, wb, fub, fvb, pub, pvb, 3e-3, 3e-3, 4e-2, 1.0 / 480.0, beta);
+    const auto a = triangle_strain_pass(ra, wa, fua, fva, pua, pva, 1e-3, 2e-3, 5e-2, 1.0 / 480.0, beta, 0.01, 0.5);
+    const auto b = triangle_strain_pass(rb, wb, fub, fvb, pub, pvb, 3e-3, 3e-3, 4e-2, 1.0 / 480.0, beta, 0.01, 0.5);
     Lane2 wu[3], wv[3], w[3];
     for (int k = 0; k < 3; ++k) {
       wu[k] = Lane2::of(ra.wu[static_cast<size_t>(k)], rb.wu[static_cast<size_t>(k)]);
@@ -193,7 +225,7 @@ TEST(Constraints, TriangleStrainPassInLanesGivesTheScalarBits) {
     }
     const auto both = triangle_strain_pass_t<Lane2, Vec3x2>(
         wu, wv, w, Vec3x2::of(fua, fub), Vec3x2::of(fva, fvb), Vec3x2::of(pua, pub), Vec3x2::of(pva, pvb),
-        Lane2::of(1e-3, 3e-3), Lane2::of(2e-3, 3e-3), Lane2::of(5e-2, 4e-2), 1.0 / 480.0, beta);
+        Lane2::of(1e-3, 3e-3), Lane2::of(2e-3, 3e-3), Lane2::of(5e-2, 4e-2), 1.0 / 480.0, beta, 0.01, 0.5);
     EXPECT_EQ(both.u.lane(0), a.u);
     EXPECT_EQ(both.v.lane(0), a.v);
     EXPECT_EQ(both.u.lane(1), b.u);
