@@ -128,12 +128,7 @@ TEST(StyleProgress, ThePleatedDhotiWrapsTheWaistAndCoversBothKnees) {
 // legs comes up behind and is tucked in at the back of the waist, and the
 // waist is covered all round (its own `expect` lines). Before the pass drew
 // the end through top first, the top of the gathered end went into the
-// pelvis under the crotch and the end stayed there. Before the first wrap
-// was knotted at the front (both ends' top edges tucked in at the navel,
-// as in the Kshatriya style), the front of the waist came open between the
-// two ends at draft on every preset but the default and on the three real
-// bodies; knotted, it stays closed on slim, broad, short and the Quaternius
-// male too.
+// pelvis under the crotch and the end stayed there.
 TEST(StyleProgress, TheTuckedBackDhotiTakesItsEndBetweenTheLegsAndTucksItBehind) {
   nlohmann::json r;
   completes_with_its_expectations("dhoti_tucked_back", "5cm", 5, &r);
