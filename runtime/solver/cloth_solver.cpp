@@ -612,7 +612,8 @@ void ClothSolver::Impl::substep(double h, double frac_end, bool last) {
     const TriangleStrainCorrection d = triangle_strain_pass(
         r, w, r.wu[0] * p0 + r.wu[1] * p1 + r.wu[2] * p2, r.wv[0] * p0 + r.wv[1] * p1 + r.wv[2] * p2,
         r.wu[0] * q0 + r.wu[1] * q1 + r.wu[2] * q2, r.wv[0] * q0 + r.wv[1] * q1 + r.wv[2] * q2,
-        alpha_u[static_cast<size_t>(t)], alpha_v[static_cast<size_t>(t)], alpha_s[static_cast<size_t>(t)], h, beta, opt.membrane_compression, opt.membrane_jam);
+        alpha_u[static_cast<size_t>(t)], alpha_v[static_cast<size_t>(t)], alpha_s[static_cast<size_t>(t)], h, beta,
+        opt.membrane_compression, opt.membrane_jam);
     p0 += w[0] * (r.wu[0] * d.u + r.wv[0] * d.v);
     p1 += w[1] * (r.wu[1] * d.u + r.wv[1] * d.v);
     p2 += w[2] * (r.wu[2] * d.u + r.wv[2] * d.v);

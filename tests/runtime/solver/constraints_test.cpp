@@ -207,32 +207,42 @@ TEST(Constraints, ATriangleShorterThanItsPatternGivesSoftlyUntilItsYarnsJam) {
 }
 
 // Two triangles side by side in lanes give the same bits as each alone,
-// a collapsed one (no correction) beside a stretched one included.
+// a collapsed one (no correction) beside a stretched one included, with
+// the membrane as stiff short as long and soft in compression (f_v of the
+// first is 8 % short).
 TEST(Constraints, TriangleStrainPassInLanesGivesTheScalarBits) {
   const TriangleRest ra = triangle_rest(Vec2(0, 0), Vec2(0.1, 0.01), Vec2(0.02, 0.09));
   const TriangleRest rb = triangle_rest(Vec2(0, 0), Vec2(0.05, 0), Vec2(0, 0.05));
   const double wa[3] = {1.0 / 0.002, 1.0 / 0.003, 0.0}, wb[3] = {400.0, 450.0, 500.0};
-  const Vec3 fua(1.1, 0.02, 0.0), fva(0.01, 0.97, 0.2), fub(0.0, 0.0, 0.0), fvb(0.3, 1.2, -0.1);
-  const Vec3 pua(1.09, 0.02, 0.0), pva(0.0, 0.98, 0.19), pub(0.01, 0.0, 0.0), pvb(0.3, 1.19, -0.1);
-  for (const double beta : {0.0, 0.002}) {
-    const auto a = triangle_strain_pass(ra, wa, fua, fva, pua, pva, 1e-3, 2e-3, 5e-2, 1.0 / 480.0, beta, 0.01, 0.5);
-    const auto b = triangle_strain_pass(rb, wb, fub, fvb, pub, pvb, 3e-3, 3e-3, 4e-2, 1.0 / 480.0, beta, 0.01, 0.5);
-    Lane2 wu[3], wv[3], w[3];
-    for (int k = 0; k < 3; ++k) {
-      wu[k] = Lane2::of(ra.wu[static_cast<size_t>(k)], rb.wu[static_cast<size_t>(k)]);
-      wv[k] = Lane2::of(ra.wv[static_cast<size_t>(k)], rb.wv[static_cast<size_t>(k)]);
-      w[k] = Lane2::of(wa[k], wb[k]);
+  const Vec3 fua(1.1, 0.02, 0.0), fva(0.01, 0.9, 0.2), fub(0.0, 0.0, 0.0), fvb(0.3, 1.2, -0.1);
+  const Vec3 pua(1.09, 0.02, 0.0), pva(0.0, 0.91, 0.19), pub(0.01, 0.0, 0.0), pvb(0.3, 1.19, -0.1);
+  for (const std::array<double, 2> membrane : {std::array<double, 2>{1.0, 1.0}, std::array<double, 2>{0.01, 0.5}})
+    for (const double beta : {0.0, 0.002}) {
+      const double compression = membrane[0], jam = membrane[1];
+      const auto a =
+          triangle_strain_pass(ra, wa, fua, fva, pua, pva, 1e-3, 2e-3, 5e-2, 1.0 / 480.0, beta, compression, jam);
+      const auto b =
+          triangle_strain_pass(rb, wb, fub, fvb, pub, pvb, 3e-3, 3e-3, 4e-2, 1.0 / 480.0, beta, compression, jam);
+      Lane2 wu[3], wv[3], w[3];
+      for (int k = 0; k < 3; ++k) {
+        wu[k] = Lane2::of(ra.wu[static_cast<size_t>(k)], rb.wu[static_cast<size_t>(k)]);
+        wv[k] = Lane2::of(ra.wv[static_cast<size_t>(k)], rb.wv[static_cast<size_t>(k)]);
+        w[k] = Lane2::of(wa[k], wb[k]);
+      }
+      const auto both = triangle_strain_pass_t<Lane2, Vec3x2>(
+          wu, wv, w, Vec3x2::of(fua, fub), Vec3x2::of(fva, fvb), Vec3x2::of(pua, pub), Vec3x2::of(pva, pvb),
+          Lane2::of(1e-3, 3e-3), Lane2::of(2e-3, 3e-3), Lane2::of(5e-2, 4e-2), 1.0 / 480.0, beta, compression, jam);
+      EXPECT_EQ(both.u.lane(0), a.u);
+      EXPECT_EQ(both.v.lane(0), a.v);
+      EXPECT_EQ(both.u.lane(1), b.u);
+      EXPECT_EQ(both.v.lane(1), b.v);
+      EXPECT_GT(a.u.norm(), 1e-6);
+      EXPECT_TRUE(b.u.allFinite() && b.v.allFinite());
     }
-    const auto both = triangle_strain_pass_t<Lane2, Vec3x2>(
-        wu, wv, w, Vec3x2::of(fua, fub), Vec3x2::of(fva, fvb), Vec3x2::of(pua, pub), Vec3x2::of(pva, pvb),
-        Lane2::of(1e-3, 3e-3), Lane2::of(2e-3, 3e-3), Lane2::of(5e-2, 4e-2), 1.0 / 480.0, beta, 0.01, 0.5);
-    EXPECT_EQ(both.u.lane(0), a.u);
-    EXPECT_EQ(both.v.lane(0), a.v);
-    EXPECT_EQ(both.u.lane(1), b.u);
-    EXPECT_EQ(both.v.lane(1), b.v);
-    EXPECT_GT(a.u.norm(), 1e-6);
-    EXPECT_TRUE(b.u.allFinite() && b.v.allFinite());
-  }
+  // The soft membrane is taken: the shortened weft is corrected less.
+  const auto stiff = triangle_strain_pass(ra, wa, fua, fva, pua, pva, 1e-3, 2e-3, 5e-2, 1.0 / 480.0, 0.0, 1.0, 1.0);
+  const auto soft = triangle_strain_pass(ra, wa, fua, fva, pua, pva, 1e-3, 2e-3, 5e-2, 1.0 / 480.0, 0.0, 0.01, 0.5);
+  EXPECT_LT(soft.v.norm(), 0.5 * stiff.v.norm());
 }
 
 // Bending a regular sheet onto a cylinder of radius R, against the plate
