@@ -377,6 +377,7 @@ void SelfCollision::build(const std::vector<Vec3>& x, const std::vector<Vec3>& x
   };
   if (!any_edge_edge) std::fill(edge_feature_.begin(), edge_feature_.end(), 0);
   edge_box_.resize(static_cast<size_t>(ne));
+  edge_sphere_.resize(any_edge_edge ? static_cast<size_t>(ne) : 0);
   // An edge's box: its ends' boxes together.
   auto edge_box = [&](int e) {
     const Box& b0 = vertex_box_[static_cast<size_t>(edges_[static_cast<size_t>(e)][0])];
@@ -414,6 +415,7 @@ void SelfCollision::build(const std::vector<Vec3>& x, const std::vector<Vec3>& x
         edge_feature_[static_cast<size_t>(e)] = is_feature(e) ? 1 : 0;
         Box& eb = edge_box_[static_cast<size_t>(e)];
         eb = edge_box(e);
+        edge_sphere_[static_cast<size_t>(e)] = edge_sphere(e);
         if (runaway(eb)) {
           eb = empty;
           continue;
@@ -828,7 +830,7 @@ void SelfCollision::build(const std::vector<Vec3>& x, const std::vector<Vec3>& x
       const Box* const boxes = edge_box_.data();
       const Box* const run_boxes = run_box_.data();
       const int a = edges_[static_cast<size_t>(e1)][0], b = edges_[static_cast<size_t>(e1)][1];
-      const Sphere s1 = edge_sphere(e1);
+      const Sphere& s1 = edge_sphere_[static_cast<size_t>(e1)];
       const Vec3& xa = x[static_cast<size_t>(a)];
       const Vec3& xb = x[static_cast<size_t>(b)];
       const Vec3 d1 = xb - xa;
@@ -870,7 +872,7 @@ void SelfCollision::build(const std::vector<Vec3>& x, const std::vector<Vec3>& x
             // at least the distance from the edge to the other's bounding
             // sphere less its radius, and the ends' relative motion at most
             // that of the spheres' centres plus their spreads.
-            const Sphere s2 = edge_sphere(e2);
+            const Sphere& s2 = edge_sphere_[static_cast<size_t>(e2)];
             const double reach = thickness + (s1.motion - s2.motion).norm() + s1.motion_spread + s2.motion_spread + 2.0 * pad;
             const double keep = s1.radius + s2.radius + reach;
             if ((s1.centre - s2.centre).squaredNorm() > keep * keep) continue;

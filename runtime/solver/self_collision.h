@@ -168,6 +168,7 @@ class SelfCollision {
   std::vector<std::array<int, 2>> edge_triangles_;    // each edge's triangles (−1: none, on the boundary)
   std::vector<char> edge_feature_;                    // on the boundary or a crease at this search
   std::vector<Box> edge_box_;                         // each edge's swept box at this search (empty: a runaway)
+  std::vector<Sphere> edge_sphere_;                   // each edge's bounding sphere and motion at this search
   std::vector<Box> run_box_;                          // of each run of edges in edge order
   std::vector<std::array<int, 2>> feature_list_;      // the feature edges at this search, with their patches
   std::vector<EdgeEdgeContact> edge_contacts_;
