@@ -142,6 +142,16 @@ constexpr double kTuckAtReach = 0.15;
 // 50, and the cloth still moved at the end.)
 constexpr double kTuckBeside = 0.05;
 
+// What a `tuck` at a point takes in goes in as it lies when it is at most
+// this far across (a handful), and is drawn together to this across when it
+// is wider (a whole edge). Until 2026-12-25 it was pinched to a quarter of
+// its size whatever its size: the Kshatriya's knots (13 nodes, 9 to 10 cm
+// across at 2 and 5 cm) held a patch squeezed to a quarter, the row under each was
+// pulled 50-90 % long round it, the substeps went to their cap, and at
+// normal quality 7 s of cloth took 244 s (with the knots as they lie: the
+// whole run, 19.5 s of cloth, 233 s).
+constexpr double kTuckHandful = 0.15;
+
 // How far out from the body a `pass` lays the top of the end at its place
 // (two thicknesses and a centimetre: clear of the cloth already there).
 constexpr double kPassLaidOut(double thickness) { return thickness * 2 + 0.01; }
@@ -2903,7 +2913,12 @@ ActionResult Compiler::action(const ast::Action& a, ActionContext ctx) {
         t.waypoints = paths::straight(*body_, from, approach, clearance);
       }
       t.waypoints.push_back(to);
-      gather(0.25);
+      {
+        // A handful in as it lies, a wider grip drawn together to a handful.
+        double across = 0;
+        for (const auto& p : start_pos) across = std::max(across, 2.0 * (p - from).norm());
+        gather(across > kTuckHandful ? kTuckHandful / across : 1.0);
+      }
       hands_free_after = true;
       break;
     }

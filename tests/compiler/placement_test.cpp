@@ -671,6 +671,46 @@ TEST(Placement, ASecondTuckAtOnePlaceGoesInBesideTheFirst) {
   EXPECT_NEAR(in.normalized().dot(in_first.normalized()), 1.0, 0.05);
 }
 
+// Cloth tucked in at a point goes in as it lies when it is a handful (at
+// most 15 cm across), and a wider grip is drawn together to a handful.
+// Pinched to a quarter of its size whatever its size (until 2026-12-25),
+// the Kshatriya's knots held a patch squeezed to a quarter, and at normal
+// quality the row under each was pulled 50-90 % long round it.
+TEST(Placement, ATuckAtAPointKeepsTheSpreadOfWhatItTucksIn) {
+  auto r = compile_text("garment dhoti = rectangle(4.5 m, 0.8 m)\n  resolution 2 cm\n"
+                        "place dhoti around waist\n"
+                        "select knot = dhoti.node(along: dhoti.edge.top, from: dhoti.corner.top_left, distance: 1.5 m)\n"
+                        "tuck knot at waist.front\n");
+  ASSERT_TRUE(r.schedule) << r.diagnostics;
+  const auto tucks = tracks_of(*r.schedule, "tuck");
+  ASSERT_EQ(tucks.size(), 1u);
+  const sched::Track& tuck = *tucks[0];
+  // More than the one node: the hand takes a handful round it.
+  ASSERT_GT(tuck.nodes.size(), 4u);
+  ASSERT_EQ(tuck.target_offsets.size(), tuck.nodes.size());
+  const auto& start = r.schedule->garments[0].initial_positions;
+  double spread_then = 0, spread_tucked = 0;
+  for (size_t i = 0; i < tuck.nodes.size(); ++i)
+    for (size_t j = 0; j < i; ++j) {
+      const auto a = static_cast<size_t>(tuck.nodes[i]), b = static_cast<size_t>(tuck.nodes[j]);
+      spread_then = std::max(spread_then, (start[a] - start[b]).norm());
+      spread_tucked = std::max(spread_tucked, (tuck.target_offsets[i] - tuck.target_offsets[j]).norm());
+    }
+  EXPECT_GT(spread_then, 0.03);
+  EXPECT_NEAR(spread_tucked, spread_then, 1e-9);
+
+  // A whole end (80 cm) is drawn together to a handful, 15 cm across.
+  auto wide = compile_text("garment dhoti = rectangle(4.5 m, 0.8 m)\n  resolution 5 cm\n"
+                           "place dhoti around waist\n"
+                           "tuck dhoti.end.left at waist.front\n");
+  ASSERT_TRUE(wide.schedule) << wide.diagnostics;
+  const auto wide_tucks = tracks_of(*wide.schedule, "tuck");
+  ASSERT_EQ(wide_tucks.size(), 1u);
+  double across = 0;
+  for (const auto& o : wide_tucks[0]->target_offsets) across = std::max(across, 2.0 * o.norm());
+  EXPECT_NEAR(across, 0.15, 1e-9);
+}
+
 // A hem wound round one and a half times (the lungi's: its end wrapped on
 // over the band) folds up without one turn passing through the other. The
 // turn outside goes up first while the turn under it waits; that one then
